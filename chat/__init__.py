@@ -1,0 +1,1 @@
+"""Chat: the conversation loop, the terminal UI, the CLI, transcripts and batch mode."""

@@ -1,0 +1,90 @@
+"""The `curiobot` command: one entry point, one small module per subcommand.
+
+Each subcommand module exposes `add_parser(subparsers)` and `run(args) -> int`
+and imports its heavy libraries (spaCy, OpenCV) inside `run`, so that
+`curiobot --help` and start-up stay fast.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+from importlib.metadata import PackageNotFoundError, version
+from typing import NoReturn
+
+#: Subcommand name -> module under curiobot.chat.commands.
+COMMANDS: dict[str, str] = {
+    "chat": "chat_cmd",
+    "scene": "scene_cmd",
+    "parse": "parse_cmd",
+    "kb": "kb_cmd",
+    "batch": "batch_cmd",
+    "replay": "replay_cmd",
+}
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse with SPEC's one-line error and exit code 2."""
+
+    def error(self, message: str) -> NoReturn:
+        self.exit(2, f"{self.prog}: error: {message}\n")
+
+
+def _version() -> str:
+    try:
+        return version("curiobot")
+    except PackageNotFoundError:
+        return "unknown"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = _Parser(
+        prog="curiobot",
+        description="A robot that learns the names of things in a scene by asking you.",
+    )
+    parser.add_argument("--version", action="version", version=f"curiobot {_version()}")
+    sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
+    for name, module in COMMANDS.items():
+        try:
+            mod = importlib.import_module(f"curiobot.chat.commands.{module}")
+        except ModuleNotFoundError as exc:
+            if exc.name != f"curiobot.chat.commands.{module}":
+                raise
+            continue  # a subcommand not built yet
+        mod.add_parser(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run one subcommand; known errors become one line on stderr and exit 2."""
+    from curiobot.chat.errors import UsageError
+    from curiobot.scenes.model import SceneError
+
+    known: tuple[type[BaseException], ...] = (UsageError, SceneError)
+    try:
+        from curiobot.core.errors import KnowledgeError
+
+        known += (KnowledgeError,)
+    except ModuleNotFoundError:
+        pass
+
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 2
+    try:
+        return int(args.run(args) or 0)
+    except known as exc:
+        print(f"curiobot: error: {exc}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        return 130
+    except BrokenPipeError:
+        return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,1 @@
+"""One module per `curiobot` subcommand (see curiobot.chat.cli)."""

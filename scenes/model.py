@@ -1,0 +1,270 @@
+"""Scene data: truth and perceived scenes, and their versioned JSON files.
+
+Both kinds share a top level (`version`, `width`, `height`, `objects`); a truth
+object carries its labels, a perceived object carries measured values and the
+integer feature instances that perception grouped it into, and no label.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+SCENE_FILE_VERSION = 1
+
+
+class SceneError(ValueError):
+    """A scene that cannot be built, read or perceived; the message is one line."""
+
+
+@dataclass(frozen=True, slots=True)
+class SceneObject:
+    """One ground-truth object: where it is, what it is, and how it was drawn."""
+
+    id: int
+    x: float
+    y: float
+    color: str
+    shape: str
+    scale: float
+    rotation: float
+
+
+@dataclass(frozen=True, slots=True)
+class Scene:
+    """A ground-truth scene; `seed` records how it was drawn, when it was."""
+
+    width: int
+    height: int
+    objects: tuple[SceneObject, ...]
+    seed: int | None = None
+
+    def __post_init__(self) -> None:
+        _check_top(self.width, self.height, [o.id for o in self.objects])
+
+    def object(self, object_id: int) -> SceneObject:
+        for obj in self.objects:
+            if obj.id == object_id:
+                return obj
+        raise KeyError(object_id)
+
+    def to_json(self) -> dict[str, Any]:
+        doc: dict[str, Any] = {
+            "version": SCENE_FILE_VERSION,
+            "kind": "truth",
+            "width": self.width,
+            "height": self.height,
+        }
+        if self.seed is not None:
+            doc["seed"] = self.seed
+        doc["objects"] = [
+            {
+                "id": o.id,
+                "x": round(o.x, 3),
+                "y": round(o.y, 3),
+                "color": o.color,
+                "shape": o.shape,
+                "scale": round(o.scale, 3),
+                "rotation": round(o.rotation, 3),
+            }
+            for o in self.objects
+        ]
+        return doc
+
+
+@dataclass(frozen=True, slots=True)
+class PerceivedObject:
+    """One object as the robot measured it.
+
+    `color_value` is the object's color in CIELAB (L in 0..100, a and b in
+    -128..127); `shape_descriptor` is the vector perception classifies shapes by.
+    Objects with equal `color_instance` share a color feature instance; likewise
+    for `shape_instance`.
+    """
+
+    id: int
+    x: float
+    y: float
+    color_value: tuple[float, float, float]
+    shape_descriptor: tuple[float, ...]
+    color_instance: int
+    shape_instance: int
+    area: float = 0.0
+
+
+@dataclass(frozen=True, slots=True)
+class PerceivedScene:
+    """What perception made of an image: positions, measured values, instances."""
+
+    width: int
+    height: int
+    objects: tuple[PerceivedObject, ...]
+
+    def __post_init__(self) -> None:
+        _check_top(self.width, self.height, [o.id for o in self.objects])
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "version": SCENE_FILE_VERSION,
+            "kind": "perceived",
+            "width": self.width,
+            "height": self.height,
+            "objects": [
+                {
+                    "id": o.id,
+                    "x": round(o.x, 3),
+                    "y": round(o.y, 3),
+                    "color_value": [round(v, 3) for v in o.color_value],
+                    "shape_descriptor": [round(v, 5) for v in o.shape_descriptor],
+                    "color_instance": o.color_instance,
+                    "shape_instance": o.shape_instance,
+                    "area": round(o.area, 1),
+                }
+                for o in self.objects
+            ],
+        }
+
+
+def _check_top(width: int, height: int, ids: Sequence[int]) -> None:
+    if width <= 0 or height <= 0:
+        raise SceneError(f"scene size must be positive, got {width}x{height}")
+    if len(set(ids)) != len(ids):
+        raise SceneError("scene object ids must be unique")
+
+
+def save_scene(scene: Scene | PerceivedScene, path: str | Path) -> None:
+    """Write a scene file; the output is byte-identical for equal scenes."""
+    text = json.dumps(scene.to_json(), indent=2) + "\n"
+    Path(path).write_text(text, encoding="utf-8")
+
+
+def load_scene(path: str | Path) -> Scene | PerceivedScene:
+    """Read and validate a truth or perceived scene file."""
+    p = Path(path)
+    try:
+        raw = p.read_text(encoding="utf-8")
+    except FileNotFoundError:
+        raise SceneError(f"scene file not found: {p}") from None
+    except (OSError, UnicodeDecodeError) as exc:
+        raise SceneError(f"cannot read scene file {p}: {exc}") from None
+    try:
+        doc = json.loads(raw)
+    except json.JSONDecodeError as exc:
+        raise SceneError(f"{p} is not valid JSON (line {exc.lineno}: {exc.msg})") from None
+    try:
+        return scene_from_json(doc)
+    except SceneError as exc:
+        raise SceneError(f"{p}: {exc}") from None
+
+
+def scene_from_json(doc: Any) -> Scene | PerceivedScene:
+    """Validate a parsed scene document; which kind it is follows from its objects."""
+    if not isinstance(doc, Mapping):
+        raise SceneError("a scene file must hold a JSON object")
+    version = _field(doc, "version", int, "scene")
+    if version != SCENE_FILE_VERSION:
+        raise SceneError(f"unsupported scene file version {version} (expected {SCENE_FILE_VERSION})")
+    width = _field(doc, "width", int, "scene")
+    height = _field(doc, "height", int, "scene")
+    objects = _field(doc, "objects", list, "scene")
+    kind = doc.get("kind")
+    if kind is None:
+        perceived = bool(objects) and isinstance(objects[0], Mapping) and "color_instance" in objects[0]
+        kind = "perceived" if perceived else "truth"
+    if kind == "truth":
+        return _truth_from_json(width, height, objects, doc.get("seed"))
+    if kind == "perceived":
+        return _perceived_from_json(width, height, objects)
+    raise SceneError(f"unknown scene kind {kind!r} (expected 'truth' or 'perceived')")
+
+
+def _truth_from_json(width: int, height: int, objects: list[Any], seed: Any) -> Scene:
+    from curiobot.scenes.shapes import SHAPES  # deferred: shapes pulls in geometry
+
+    parsed = []
+    for i, o in enumerate(objects):
+        where = f"object {i}"
+        if not isinstance(o, Mapping):
+            raise SceneError(f"{where} is not a JSON object")
+        shape = _field(o, "shape", str, where)
+        if shape not in SHAPES:
+            raise SceneError(f"{where} has unknown shape {shape!r}")
+        color = _field(o, "color", str, where)
+        if color == "white":
+            raise SceneError(f"{where} is white, the background color")
+        scale = _number(o, "scale", where)
+        if scale <= 0:
+            raise SceneError(f"{where} has a non-positive scale {scale}")
+        parsed.append(
+            SceneObject(
+                id=_field(o, "id", int, where),
+                x=_number(o, "x", where),
+                y=_number(o, "y", where),
+                color=color,
+                shape=shape,
+                scale=scale,
+                rotation=_number(o, "rotation", where),
+            )
+        )
+    if seed is not None and not isinstance(seed, int):
+        raise SceneError("scene seed must be an integer")
+    scene = Scene(width, height, tuple(parsed), seed)
+    from curiobot.scenes.generator import check_layout  # deferred, as above
+
+    check_layout(scene)
+    return scene
+
+
+def _perceived_from_json(width: int, height: int, objects: list[Any]) -> PerceivedScene:
+    parsed = []
+    for i, o in enumerate(objects):
+        where = f"object {i}"
+        if not isinstance(o, Mapping):
+            raise SceneError(f"{where} is not a JSON object")
+        cv = _field(o, "color_value", list, where)
+        sd = _field(o, "shape_descriptor", list, where)
+        if len(cv) != 3 or not all(_is_number(v) for v in cv):
+            raise SceneError(f"{where} needs a color_value of 3 numbers")
+        if not sd or not all(_is_number(v) for v in sd):
+            raise SceneError(f"{where} needs a non-empty shape_descriptor of numbers")
+        parsed.append(
+            PerceivedObject(
+                id=_field(o, "id", int, where),
+                x=_number(o, "x", where),
+                y=_number(o, "y", where),
+                color_value=(float(cv[0]), float(cv[1]), float(cv[2])),
+                shape_descriptor=tuple(float(v) for v in sd),
+                color_instance=_field(o, "color_instance", int, where),
+                shape_instance=_field(o, "shape_instance", int, where),
+                area=float(o.get("area", 0.0)) if _is_number(o.get("area", 0.0)) else 0.0,
+            )
+        )
+    return PerceivedScene(width, height, tuple(parsed))
+
+
+def _is_number(v: Any) -> bool:
+    return isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)
+
+
+def _field(doc: Mapping[str, Any], key: str, kind: type, where: str) -> Any:
+    if key not in doc:
+        raise SceneError(f"{where} is missing the field {key!r}")
+    value = doc[key]
+    if kind is int and (not isinstance(value, int) or isinstance(value, bool)):
+        raise SceneError(f"{where} field {key!r} must be an integer")
+    if kind is not int and not isinstance(value, kind):
+        raise SceneError(f"{where} field {key!r} must be a {kind.__name__}")
+    return value
+
+
+def _number(doc: Mapping[str, Any], key: str, where: str) -> float:
+    if key not in doc:
+        raise SceneError(f"{where} is missing the field {key!r}")
+    value = doc[key]
+    if not _is_number(value):
+        raise SceneError(f"{where} field {key!r} must be a finite number")
+    return float(value)
