@@ -14,15 +14,15 @@ from collections.abc import Sequence
 from importlib.metadata import PackageNotFoundError, version
 from typing import NoReturn
 
-#: Subcommand name -> module under curiobot.chat.commands.
-COMMANDS: dict[str, str] = {
-    "chat": "chat_cmd",
-    "scene": "scene_cmd",
-    "parse": "parse_cmd",
-    "kb": "kb_cmd",
-    "batch": "batch_cmd",
-    "replay": "replay_cmd",
-}
+#: Subcommand modules under curiobot.chat.commands, in --help order.
+COMMANDS: tuple[str, ...] = (
+    "chat_cmd",
+    "scene_cmd",
+    "parse_cmd",
+    "kb_cmd",
+    "batch_cmd",
+    "replay_cmd",
+)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -46,7 +46,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"curiobot {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for name, module in COMMANDS.items():
+    for module in COMMANDS:
         try:
             mod = importlib.import_module(f"curiobot.chat.commands.{module}")
         except ModuleNotFoundError as exc:

@@ -1,0 +1,125 @@
+"""The robot's own lines (not its questions), from chat/data/phrases.toml.
+
+Kept apart from the loop so that the wording is data and the loop is logic.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from functools import cache
+from importlib.resources import files
+from typing import TYPE_CHECKING, Any
+
+if TYPE_CHECKING:
+    from curiobot.chat.conversation import Meaning, Summary
+    from curiobot.core.knowledge import KnowledgeBase
+
+
+@cache
+def _lines() -> dict[str, str]:
+    data = tomllib.loads(files("curiobot.chat").joinpath("data/phrases.toml").read_text("utf-8"))
+    return dict(data["lines"])
+
+
+def line(key: str, **fields: Any) -> str:
+    """One phrase from the data file, with its fields filled in."""
+    return _lines()[key].format(**fields)
+
+
+def percent(value: float) -> str:
+    return f"{value:.0f}%"
+
+
+def join_words(words: list[str]) -> str:
+    if len(words) <= 1:
+        return "".join(words)
+    return ", ".join(words[:-1]) + " and " + words[-1]
+
+
+def known_summary(kb: KnowledgeBase) -> str:
+    """What the robot knows at the start, in one line."""
+    known = kb.initial_summary()
+    objects = list(known["objects"])
+    in_objects = {w for o in objects for w in o.split()}
+    loose = [c for c in known["colors"] if c not in in_objects]
+    loose += [s for s in known["shapes"] if s not in in_objects]
+    words = objects + loose
+    if not words:
+        return line("known_nothing")
+    what = join_words(words) + f" (knowledge {percent(kb.percent)})"
+    return line("known", what=what)
+
+
+def learned_line(update: Any, before: float, kb: KnowledgeBase) -> str:
+    """ "Learned: orange trapezoid. That also labels 2 other orange objects." """
+    labels = [label for _, label in update.learned]
+    obj = update.object_label
+    if obj and obj not in labels and obj != " ".join(labels):
+        labels.append(obj)
+    if not labels:
+        return line("learned_nothing_new")
+    text = line("learned", labels=" ".join(labels) if len(labels) <= 2 else join_words(labels))
+    n = update.implied
+    if n == 1:
+        text += " " + line("implies_object")
+    elif n > 1:
+        text += " " + line("implies_objects", n=n)
+    return text
+
+
+def conflict_lines(update: Any) -> list[str]:
+    return [
+        line("conflict", old=c.old, new=c.new, feature=c.feature)
+        for c in getattr(update, "conflicts", ())
+    ]
+
+
+def hint_for(text: str, meaning: Meaning, expect: str) -> str:
+    """A short, helpful answer to a reply the robot cannot use."""
+    if not text.strip():
+        return line("hint_empty")
+    key = f"hint_{expect}" if expect in ("object", "color", "shape") else "hint_other"
+    return line(key)
+
+
+def summary_line(summary: Summary) -> str:
+    seconds = f"{summary.seconds:.0f} s" if summary.seconds >= 10 else f"{summary.seconds:.1f} s"
+    text = line(
+        "summary",
+        questions=summary.questions,
+        failed=summary.failed,
+        ambiguous=summary.ambiguous,
+        dont_know=summary.dont_know,
+        skipped=summary.skipped,
+        percent=percent(summary.knowledge),
+        seconds=seconds,
+    )
+    if summary.complete:
+        text = line("summary_complete") + " " + text
+    return text
+
+
+def undone(kb: KnowledgeBase) -> str:
+    return line("undone", percent=percent(kb.percent))
+
+
+def forgot(label: str, n: int) -> str:
+    return line("forgot", label=label, n=n)
+
+
+def not_known(label: str) -> str:
+    return line("not_known", label=label)
+
+
+def unknown_command(name: str) -> str:
+    return line("unknown_command", name=name)
+
+
+REASK = line("reask")
+AMBIGUOUS_ACK = line("ambiguous_ack")
+DONT_KNOW_ACK = line("dont_know_ack")
+SKIPPED = line("skipped")
+GIVE_UP = line("give_up")
+ANSWER_HELP = line("answer_help")
+NOTHING_TO_UNDO = line("nothing_to_undo")
+FORGET_USAGE = line("forget_usage")

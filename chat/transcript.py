@@ -1,0 +1,376 @@
+"""Scripted transcripts: conversations written down as tests (docs/transcripts.md).
+
+A transcript is plain text. A header says which scene, what the robot knows,
+the strategy and the seed; then come the human's lines, what the robot must
+(or must not) say, and assertions about what it knows. `replay` runs it
+through the same conversation loop as the chat, with a `ScriptedHuman`
+speaking the human lines and checking everything else as it goes.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Literal
+
+from curiobot.chat.conversation import Reply, RobotLine
+
+#: Header keys and their defaults (the chat's defaults, SPEC section 3).
+HEADER_DEFAULTS: dict[str, str] = {
+    "scene": "scene12",
+    "knows": "pink star, green arrow, blue heart, yellow cross",
+    "strategy": "proposed",
+    "seed": "0",
+    "reask": "on",
+    "max-level": "3",
+    "kb": "",
+}
+
+
+class TranscriptError(ValueError):
+    """A malformed transcript; the message names the file and line."""
+
+
+@dataclass(frozen=True, slots=True)
+class Step:
+    """One line of a transcript's body."""
+
+    line: int
+    kind: Literal["human", "robot", "assert", "restart"]
+    #: robot: "exact" | "contains" | "regex" | "not"; assert: the assertion's name.
+    mode: str
+    text: str
+    pattern: re.Pattern[str] | None = None
+    number: float | None = None
+    op: str = "=="
+
+
+@dataclass(frozen=True, slots=True)
+class Transcript:
+    path: Path
+    header: dict[str, str]
+    header_lines: dict[str, int]
+    steps: tuple[Step, ...]
+
+    @property
+    def name(self) -> str:
+        return self.path.stem
+
+
+@dataclass(frozen=True, slots=True)
+class Mismatch:
+    """A failed expectation: where, what was expected, what happened."""
+
+    path: Path
+    line: int
+    expected: str
+    actual: tuple[str, ...]
+    note: str = ""
+
+    def render(self) -> str:
+        out = [
+            f"{self.path}:{self.line}: {self.note or 'mismatch'}",
+            f"- expected: {self.expected}",
+        ]
+        if not self.actual:
+            out.append("+ actual:   (the robot said nothing here)")
+        for i, text in enumerate(self.actual):
+            out.append(f"+ {'actual:  ' if i == 0 else '         '} {text}")
+        return "\n".join(out)
+
+
+class TranscriptMismatch(Exception):
+    """Raised inside the conversation to stop it at the first failed expectation."""
+
+    def __init__(self, mismatch: Mismatch) -> None:
+        super().__init__(mismatch.render())
+        self.mismatch = mismatch
+
+
+# --------------------------------------------------------------------------- parsing
+
+_ROBOT = re.compile(r"^robot\s*(?P<mode>[:~/!])\s?(?P<text>.*)$")
+_HUMAN = re.compile(r"^human\s*:\s?(?P<text>.*)$")
+_EXPECT = re.compile(r"^expect\s+(?P<text>.+)$")
+_HEADER = re.compile(r"^(?P<key>[a-z][a-z-]*)\s*:\s*(?P<value>.*)$")
+_KNOWLEDGE = re.compile(r"^knowledge\s*(?P<op>>=|<=|==|=|>|<)?\s*(?P<n>\d+(?:\.\d+)?)\s*%?$")
+_ASKED = re.compile(r"^asked\s*(?P<op>>=|<=|==|=|>|<)?\s*(?P<n>\d+)(?:\s+questions?)?$")
+_RESTART = re.compile(r"^restart(?:\s*:\s*(?P<text>.*))?$")
+_MODES = {":": "exact", "~": "contains", "/": "regex", "!": "not"}
+#: Header keys a restart may change (the knowledge file always carries over).
+RESTART_KEYS = ("scene", "knows", "strategy", "seed", "reask", "max-level")
+
+
+def parse_transcript(path: str | Path, text: str | None = None) -> Transcript:
+    """Read a transcript; a malformed line raises TranscriptError naming it."""
+    p = Path(path)
+    if text is None:
+        try:
+            text = p.read_text(encoding="utf-8")
+        except (OSError, UnicodeDecodeError) as exc:
+            raise TranscriptError(f"{p}: cannot read transcript: {exc}") from None
+    header: dict[str, str] = dict(HEADER_DEFAULTS)
+    header_lines: dict[str, int] = {}
+    steps: list[Step] = []
+    for n, raw in enumerate(text.splitlines(), start=1):
+        stripped = raw.strip()
+        if not stripped or stripped.startswith("#"):
+            continue
+        step = _parse_step(p, n, stripped)
+        if step is not None:
+            steps.append(step)
+            continue
+        m = _HEADER.match(stripped)
+        if m and not steps and m["key"] in HEADER_DEFAULTS:
+            header[m["key"]] = m["value"].strip()
+            header_lines[m["key"]] = n
+            continue
+        if m and m["key"] in HEADER_DEFAULTS:
+            raise TranscriptError(
+                f"{p}:{n}: header line '{m['key']}:' after the conversation began"
+            )
+        raise TranscriptError(
+            f"{p}:{n}: cannot read this line (expected 'human:', 'robot:', 'robot ~', "
+            f"'robot /', 'robot !', 'expect ...', a header such as 'scene:' or a # comment)"
+        )
+    if not any(s.kind == "human" for s in steps) and not any(s.kind == "robot" for s in steps):
+        raise TranscriptError(f"{p}:1: the transcript has no human or robot lines")
+    for key in ("seed", "max-level"):
+        if not header[key].lstrip("-").isdigit():
+            line = header_lines.get(key, 1)
+            raise TranscriptError(f"{p}:{line}: '{key}:' must be an integer, got {header[key]!r}")
+    if header["reask"] not in ("on", "off"):
+        line = header_lines.get("reask", 1)
+        raise TranscriptError(f"{p}:{line}: 'reask:' must be on or off")
+    return Transcript(p, header, header_lines, tuple(steps))
+
+
+def _parse_step(path: Path, n: int, line: str) -> Step | None:
+    if m := _HUMAN.match(line):
+        return Step(n, "human", "say", m["text"])
+    if m := _ROBOT.match(line):
+        mode = _MODES[m["mode"]]
+        body = m["text"].strip()
+        if not body:
+            raise TranscriptError(f"{path}:{n}: empty robot expectation")
+        pattern = None
+        if mode == "regex":
+            if body.endswith("/") and len(body) > 1:
+                body = body[:-1]
+            try:
+                pattern = re.compile(body)
+            except re.error as exc:
+                raise TranscriptError(f"{path}:{n}: bad regular expression: {exc}") from None
+        return Step(n, "robot", mode, body, pattern)
+    if m := _EXPECT.match(line):
+        return _parse_assertion(path, n, m["text"].strip())
+    if m := _RESTART.match(line):
+        overrides = (m["text"] or "").strip()
+        for item in filter(None, (part.strip() for part in overrides.split(";"))):
+            key, sep, _ = item.partition("=")
+            if not sep or key.strip() not in RESTART_KEYS:
+                keys = ", ".join(RESTART_KEYS)
+                raise TranscriptError(f"{path}:{n}: restart takes 'key=value; ...', keys: {keys}")
+        return Step(n, "restart", "restart", overrides)
+    return None
+
+
+def _parse_assertion(path: Path, n: int, text: str) -> Step:
+    low = text.lower()
+    if m := _KNOWLEDGE.match(low):
+        op = "==" if m["op"] in (None, "=") else m["op"]
+        return Step(n, "assert", "knowledge", text, number=float(m["n"]), op=op)
+    if m := _ASKED.match(low):
+        op = "==" if m["op"] in (None, "=") else m["op"]
+        return Step(n, "assert", "asked", text, number=float(m["n"]), op=op)
+    if low.startswith("knows "):
+        return Step(n, "assert", "knows", text[6:].strip().lower())
+    if low.startswith("not knows ") or low.startswith("does not know "):
+        return Step(n, "assert", "not_knows", low.split(" ", 2)[-1].removeprefix("know ").strip())
+    if low in ("no ambiguous question so far", "no ambiguous questions so far", "no ambiguous"):
+        return Step(n, "assert", "no_ambiguous", text)
+    if low == "complete":
+        return Step(n, "assert", "complete", text)
+    raise TranscriptError(
+        f"{path}:{n}: unknown assertion {text!r} (known: knowledge N%, knows LABEL, "
+        f"not knows LABEL, asked N, no ambiguous question so far, complete)"
+    )
+
+
+# --------------------------------------------------------------------------- checking
+
+
+@dataclass(frozen=True, slots=True)
+class State:
+    """What assertions look at: the robot's knowledge and question counts."""
+
+    knowledge: float
+    known_labels: frozenset[str]
+    asked: int
+    ambiguous: int
+    complete: bool
+
+
+_OPS: dict[str, Callable[[float, float], bool]] = {
+    "==": lambda a, b: abs(a - b) < 0.5,
+    ">=": lambda a, b: a >= b - 1e-9,
+    "<=": lambda a, b: a <= b + 1e-9,
+    ">": lambda a, b: a > b,
+    "<": lambda a, b: a < b,
+}
+
+
+def check_block(path: Path, steps: Sequence[Step], said: Sequence[str]) -> Mismatch | None:
+    """Match a block's robot expectations against what the robot said in it.
+
+    Positive expectations match distinct lines in order (other lines may come
+    between them); a negated one must match no line of the block.
+    """
+    pos = 0
+    for step in steps:
+        if step.mode == "not":
+            hits = [s for s in said if step.text in s]
+            if hits:
+                return Mismatch(
+                    path, step.line, f"(not) {step.text}", tuple(hits), "said what it must not"
+                )
+            continue
+        for i in range(pos, len(said)):
+            if _matches(step, said[i]):
+                pos = i + 1
+                break
+        else:
+            return Mismatch(
+                path, step.line, _describe(step), tuple(said[pos:]), "robot line not found"
+            )
+    return None
+
+
+def _matches(step: Step, text: str) -> bool:
+    if step.mode == "exact":
+        return text == step.text
+    if step.mode == "contains":
+        return step.text in text
+    assert step.pattern is not None
+    return step.pattern.search(text) is not None
+
+
+def _describe(step: Step) -> str:
+    return {"exact": step.text, "contains": f"(contains) {step.text}", "regex": f"/{step.text}/"}[
+        step.mode
+    ]
+
+
+def check_assertion(path: Path, step: Step, state: State) -> Mismatch | None:
+    ok: bool
+    actual: str
+    if step.mode == "knowledge":
+        assert step.number is not None
+        ok = _OPS[step.op](state.knowledge, step.number)
+        actual = f"knowledge {state.knowledge:.1f}%"
+    elif step.mode == "asked":
+        assert step.number is not None
+        ok = _OPS[step.op](state.asked, step.number)
+        actual = f"asked {state.asked}"
+    elif step.mode == "knows":
+        ok = step.text in state.known_labels
+        actual = "knows " + (", ".join(sorted(state.known_labels)) or "nothing")
+    elif step.mode == "not_knows":
+        ok = step.text not in state.known_labels
+        actual = f"knows {step.text}"
+    elif step.mode == "no_ambiguous":
+        ok = state.ambiguous == 0
+        actual = f"{state.ambiguous} ambiguous question(s)"
+    else:
+        ok = state.complete
+        actual = f"not complete (knowledge {state.knowledge:.1f}%)"
+    if ok:
+        return None
+    return Mismatch(path, step.line, f"expect {step.text}", (actual,), "assertion failed")
+
+
+# --------------------------------------------------------------------------- the scripted human
+
+
+@dataclass
+class ScriptedHuman:
+    """Speaks a transcript's human lines and checks everything between them.
+
+    `state` is asked for the robot's knowledge whenever an assertion comes up.
+    A failed expectation raises TranscriptMismatch, which ends the conversation.
+    """
+
+    transcript: Transcript
+    state: Callable[[], State]
+    #: Set when the human left at a `restart` line; the runner starts a new session.
+    restart: Step | None = None
+    _index: int = 0
+    _said: list[str] = field(default_factory=list)
+    lines_heard: list[RobotLine] = field(default_factory=list)
+
+    def observe(self, line: RobotLine) -> None:
+        self._said.append(line.text)
+        self.lines_heard.append(line)
+
+    def act(self) -> Reply | None:
+        if self.restart is not None:
+            return None  # still leaving: the session ends before the restart
+        human = self._run_until_human()
+        if human is None:
+            return None
+        return Reply(human.text)
+
+    def resume(self, state: Callable[[], State]) -> None:
+        """Continue after a restart, in a new session."""
+        self.restart = None
+        self.state = state
+        self._said = []
+
+    def finish(self) -> None:
+        """Check what is left after the conversation ended."""
+        if self.restart is not None:
+            return
+        rest = self._run_until_human()
+        if rest is not None:
+            raise TranscriptMismatch(
+                Mismatch(
+                    self.transcript.path,
+                    rest.line,
+                    f"human: {rest.text}",
+                    ("(the conversation ended before this line)",),
+                    "conversation ended early",
+                )
+            )
+
+    def _run_until_human(self) -> Step | None:
+        steps = self.transcript.steps
+        block: list[Step] = []
+        while self._index < len(steps):
+            step = steps[self._index]
+            self._index += 1
+            if step.kind == "robot":
+                block.append(step)
+                continue
+            self._check(block)
+            block = []
+            if step.kind == "human":
+                self._said = []
+                return step
+            if step.kind == "restart":
+                self._said = []
+                self.restart = step
+                return None
+            mismatch = check_assertion(self.transcript.path, step, self.state())
+            if mismatch:
+                raise TranscriptMismatch(mismatch)
+        self._check(block)
+        return None
+
+    def _check(self, block: list[Step]) -> None:
+        if not block:
+            return
+        mismatch = check_block(self.transcript.path, block, self._said)
+        if mismatch:
+            raise TranscriptMismatch(mismatch)
