@@ -1,0 +1,604 @@
+"""The simulated human of batch mode and of the chat's --oracle demo.
+
+It is independent of core/ on purpose: it reads each question's *text*, works
+out from ground truth (true centroids and labels) which objects the question
+can mean, with SPEC's semantics, and answers like a person would. Had it
+reused core's query objects or match counts, a bug in core would be copied into
+the answers and no test could see it; reading the text instead makes the
+oracle a second, separate implementation of the same semantics.
+
+The question grammar (docs/architecture.md) is
+
+    What is the <label|color|shape> of the <head>[ <item>[ and <item>]...]?
+
+where a head is color adjectives then a noun ("object", a shape name, or an
+object label) and an item is one of SPEC's nine global phrases or a relation
+phrase followed by "the <head>" of a neighbor. Its words live in
+chat/data/oracle.toml, with the reply phrasings.
+
+All randomness (noise, don't-know, guesses, phrasing) comes from the rng
+handed in, so a seeded oracle replies identically on every run.
+"""
+
+from __future__ import annotations
+
+import re
+import string
+import tomllib
+from collections.abc import Iterable, Mapping, Sequence
+from dataclasses import dataclass
+from functools import cache
+from importlib.resources import files
+from typing import Any, Literal
+
+import numpy as np
+from curiobot.scenes.model import Scene, SceneObject
+from curiobot.scenes.palette import DEFAULT_COLORS, EXTENDED_COLORS
+from curiobot.scenes.relations import regions, relations
+from curiobot.scenes.shapes import SHAPES
+
+QuestionType = Literal["object", "color", "shape"]
+Outcome = Literal["answered", "ambiguous", "dont_know", "no_match"]
+
+#: The NLU intent each outcome's reply text is written to carry, so that the
+#: structured mode (which bypasses the parser) means what the text says.
+INTENTS: dict[str, str] = {
+    "answered": "answer",
+    "ambiguous": "clarify",
+    "dont_know": "dont_know",
+    "no_match": "none",
+}
+
+#: Characters a question's body may hold; anything else (commas, quotes) is
+#: outside the grammar, and is refused rather than read as part of a label.
+_BODY_CHARS = re.compile(r"^[a-z0-9 '\-]*$")
+
+
+class OracleError(ValueError):
+    """A question outside the grammar, or a bad oracle setting; one line."""
+
+
+# --------------------------------------------------------------------------- data
+
+
+@dataclass(frozen=True, slots=True)
+class _Grammar:
+    opening: tuple[str, ...]
+    of_the: tuple[str, ...]
+    the: str
+    joiner: str
+    any_object: str
+    types: Mapping[str, str]
+    regions: tuple[tuple[str, ...], ...]
+    relations: tuple[tuple[tuple[str, ...], str], ...]
+
+
+@dataclass(frozen=True, slots=True)
+class _Phrasings:
+    object: tuple[str, ...]
+    color: tuple[str, ...]
+    shape: tuple[str, ...]
+    ambiguous: tuple[str, ...]
+    dont_know: tuple[str, ...]
+    no_match: tuple[str, ...]
+
+    def of(self, kind: str) -> tuple[str, ...]:
+        return getattr(self, kind)
+
+
+@dataclass(frozen=True, slots=True)
+class _Data:
+    colors: frozenset[str]
+    shapes: tuple[str, ...]
+    hedges: tuple[str, ...]
+    numbers: tuple[str, ...]
+    grammar: _Grammar
+    a_before: tuple[str, ...]
+    an_before: tuple[str, ...]
+    natural: _Phrasings
+    plain: _Phrasings
+
+
+#: Fields a reply template may use (see oracle.toml).
+TEMPLATE_FIELDS: frozenset[str] = frozenset(
+    {
+        "object", "a_object", "color", "shape", "a_shape", "count",
+        "Object", "A_object", "Color", "Shape", "A_shape", "Count", "Title",
+    }
+)  # fmt: skip
+
+
+def _words(phrase: str) -> tuple[str, ...]:
+    return tuple(phrase.lower().split())
+
+
+def _phrasings(table: Mapping[str, Any], where: str) -> _Phrasings:
+    kinds = ("object", "color", "shape", "ambiguous", "dont_know", "no_match")
+    out: dict[str, tuple[str, ...]] = {}
+    for kind in kinds:
+        raw = table[kind]
+        templates = (raw,) if isinstance(raw, str) else tuple(raw)
+        if not templates:
+            raise ValueError(f"oracle.toml [{where}] {kind} has no phrasing")
+        for t in templates:
+            used = {name for _, name, _, _ in string.Formatter().parse(t) if name is not None}
+            if not used <= TEMPLATE_FIELDS:
+                raise ValueError(f"oracle.toml [{where}] {kind}: unknown field in {t!r}")
+        out[kind] = templates
+    return _Phrasings(**out)
+
+
+@cache
+def _data() -> _Data:
+    """oracle.toml, parsed once; a malformed file is a packaging bug, so it raises."""
+    text = files("curiobot.chat").joinpath("data/oracle.toml").read_text("utf-8")
+    doc = tomllib.loads(text)
+    voc, gram, art = doc["vocabulary"], doc["grammar"], doc["articles"]
+    grammar = _Grammar(
+        opening=_words(gram["opening"]),
+        of_the=_words(gram["of_the"]),
+        the=gram["the"],
+        joiner=gram["joiner"],
+        any_object=gram["any_object"],
+        types=dict(gram["types"]),
+        regions=tuple(_words(p) for p in gram["regions"]),
+        # Longest phrase first, so that a phrase that begins another never wins.
+        relations=tuple(
+            sorted(
+                ((_words(p), rel) for p, rel in gram["relations"].items()),
+                key=lambda pr: -len(pr[0]),
+            )
+        ),
+    )
+    if len(grammar.regions) != 9:
+        raise ValueError("oracle.toml [grammar] regions must list the nine global phrases")
+    return _Data(
+        # The scenes module's names are the domain's; the data file adds words.
+        colors=frozenset((*EXTENDED_COLORS, *voc["extra_colors"])),
+        shapes=tuple(dict.fromkeys((*SHAPES, *voc["extra_shapes"]))),
+        hedges=tuple(voc["hedges"]),
+        numbers=tuple(voc["numbers"]),
+        grammar=grammar,
+        a_before=tuple(art["a_before"]),
+        an_before=tuple(art["an_before"]),
+        natural=_phrasings(doc["natural"], "natural"),
+        plain=_phrasings(doc["plain"], "plain"),
+    )
+
+
+# --------------------------------------------------------------------------- readings
+
+
+@dataclass(frozen=True, slots=True)
+class Description:
+    """A head as the question wrote it: "the red circle", "the object", "the mug".
+
+    `colors` are the color adjectives, `shape` the shape noun (None for
+    "object"), `label` a non-compositional object label. Truth objects carry
+    only colors and shapes, so a description with a label fits no object.
+    """
+
+    colors: tuple[str, ...] = ()
+    shape: str | None = None
+    label: str | None = None
+
+    def fits(self, obj: SceneObject) -> bool:
+        if self.label is not None:
+            return False
+        if any(c != obj.color for c in self.colors):
+            return False
+        return self.shape is None or self.shape == obj.shape
+
+
+@dataclass(frozen=True, slots=True)
+class GlobalItem:
+    """A global context item: the target lies in `region` (row * 3 + col)."""
+
+    region: int
+    phrase: str
+
+
+@dataclass(frozen=True, slots=True)
+class LocalItem:
+    """A local context item: "target REL n" for some neighbor n != target fitting `neighbor`."""
+
+    relation: str
+    neighbor: Description
+    phrase: str
+
+
+@dataclass(frozen=True, slots=True)
+class Context:
+    """Everything a question says about its target; the items are joined by AND."""
+
+    head: Description
+    items: tuple[GlobalItem | LocalItem, ...] = ()
+
+    @property
+    def global_items(self) -> tuple[GlobalItem, ...]:
+        return tuple(i for i in self.items if isinstance(i, GlobalItem))
+
+    @property
+    def local_items(self) -> tuple[LocalItem, ...]:
+        return tuple(i for i in self.items if isinstance(i, LocalItem))
+
+
+@dataclass(frozen=True, slots=True)
+class Reading:
+    """How the oracle understood a question, and which truth objects fit it."""
+
+    question: str
+    type: QuestionType
+    context: Context
+    matches: tuple[int, ...]
+
+    @property
+    def x(self) -> int:
+        """SPEC's x: the number of scene objects that satisfy every context item."""
+        return len(self.matches)
+
+
+@dataclass(frozen=True, slots=True)
+class Labels:
+    """What the human meant by a reply: only the labels the question asked for."""
+
+    color: str | None = None
+    shape: str | None = None
+
+    @property
+    def object(self) -> str | None:
+        """The compositional object label, when both features were given."""
+        if self.color is None or self.shape is None:
+            return None
+        return f"{self.color} {self.shape}"
+
+
+@dataclass(frozen=True, slots=True)
+class OracleReply:
+    """One reply of the simulated human.
+
+    `labels` is what the text says (wrong labels included, under noise), None
+    when it gives no label. `target` is the truth id the human answered about
+    (also set for "I don't know", when the object was clear), else None.
+    `guessed` marks a guess among several matches; `corrupted` names the
+    features that noise changed, so callers can audit wrong answers; `hedged`
+    says the answer came with a hedge ("I think ..."), as a parser would flag it.
+    """
+
+    text: str
+    labels: Labels | None
+    outcome: Outcome
+    target: int | None
+    reading: Reading
+    guessed: bool = False
+    corrupted: tuple[str, ...] = ()
+    hedged: bool = False
+
+    @property
+    def intent(self) -> str:
+        """The intent a reply parser should read from `text` (SPEC's parse intents)."""
+        return INTENTS[self.outcome]
+
+
+# --------------------------------------------------------------------------- the reader
+
+
+def _starts(words: Sequence[str], i: int, phrase: Sequence[str]) -> bool:
+    return tuple(words[i : i + len(phrase)]) == tuple(phrase)
+
+
+class _Reader:
+    """Parses question text into a `Context`, with a given color/shape vocabulary."""
+
+    def __init__(self, colors: Iterable[str], shapes: Iterable[str]) -> None:
+        self.g = _data().grammar
+        self.shapes = frozenset(shapes)
+        # Multiword colors ("light blue") are matched longest first.
+        self.colors = sorted({_words(c) for c in colors}, key=lambda w: -len(w))
+
+    def read(self, question: str) -> tuple[QuestionType, Context]:
+        text = " ".join(question.split()).lower()
+        if not text.endswith("?"):
+            raise self._error("it must end with '?'", question)
+        words = text[:-1].split()
+        g = self.g
+        if not _starts(words, 0, g.opening):
+            raise self._error(f"it must begin {' '.join(g.opening)!r}", question)
+        i = len(g.opening)
+        if i >= len(words) or words[i] not in g.types:
+            asked = words[i] if i < len(words) else ""
+            kinds = "|".join(g.types)
+            raise self._error(f"asks for {asked!r}, not one of {kinds}", question)
+        qtype: QuestionType = g.types[words[i]]  # type: ignore[assignment]
+        i += 1
+        if not _starts(words, i, g.of_the):
+            raise self._error(f"expected {' '.join(g.of_the)!r} after the question type", question)
+        i += len(g.of_the)
+        body = " ".join(words[i:])
+        if not _BODY_CHARS.match(body):
+            raise self._error("it holds punctuation inside", question)
+        head, i = self._head(words, i, question)
+        items: list[GlobalItem | LocalItem] = []
+        while i < len(words):
+            if items:
+                if words[i] != g.joiner:
+                    raise self._error(f"expected {g.joiner!r} before {words[i]!r}", question)
+                i += 1
+            item, i = self._item(words, i, question)
+            items.append(item)
+        return qtype, Context(head, tuple(items))
+
+    def _item_start(self, words: Sequence[str], i: int) -> bool:
+        return any(_starts(words, i, p) for p in self.g.regions) or any(
+            _starts(words, i, p) for p, _ in self.g.relations
+        )
+
+    def _item(
+        self, words: Sequence[str], i: int, question: str
+    ) -> tuple[GlobalItem | LocalItem, int]:
+        g = self.g
+        if i >= len(words):
+            raise self._error(f"a context item is missing after {g.joiner!r}", question)
+        for region, phrase in enumerate(g.regions):
+            if _starts(words, i, phrase):
+                return GlobalItem(region, " ".join(phrase)), i + len(phrase)
+        for phrase, rel in g.relations:
+            if _starts(words, i, phrase):
+                j = i + len(phrase)
+                if j >= len(words) or words[j] != g.the:
+                    what = f"{' '.join(phrase)!r} must be followed by 'the <object>'"
+                    raise self._error(what, question)
+                neighbor, k = self._head(words, j + 1, question)
+                return LocalItem(rel, neighbor, " ".join(words[i:k])), k
+        got = " ".join(words[i : i + 4])
+        raise self._error(f"{got!r} is neither a scene phrase nor a relation", question)
+
+    def _head(self, words: Sequence[str], i: int, question: str) -> tuple[Description, int]:
+        """Adjectives then a noun, up to the next item (or "and" + item) or the end."""
+        j = i
+        while j < len(words) and not self._item_start(words, j):
+            if words[j] == self.g.joiner and self._item_start(words, j + 1):
+                break
+            j += 1
+        if j == i:
+            raise self._error("an object description is missing", question)
+        return self._describe(words[i:j], question), j
+
+    def _describe(self, head: Sequence[str], question: str) -> Description:
+        colors: list[str] = []
+        k = 0
+        while k < len(head):
+            color = next((c for c in self.colors if _starts(head, k, c)), None)
+            if color is None:
+                break
+            colors.append(" ".join(color))
+            k += len(color)
+        rest = head[k:]
+        noun = " ".join(rest)
+        if not rest:
+            raise self._error(f"{' '.join(head)!r} has no noun", question)
+        if self.g.the in rest or self.g.any_object in rest[:-1]:
+            # An unknown phrase swallowed into a head ("object at the top of the
+            # scene") must not pass as an object label that silently fits nothing.
+            raise self._error(f"{' '.join(head)!r} is not an object description", question)
+        if noun == self.g.any_object:
+            return Description(tuple(colors))
+        if noun in self.shapes:
+            return Description(tuple(colors), shape=noun)
+        if rest[-1] == self.g.any_object or rest[-1] in self.shapes:
+            # "big red circle": the noun is ours, the adjective is not a color.
+            raise self._error(f"unknown adjective {rest[0]!r} in {' '.join(head)!r}", question)
+        return Description(tuple(colors), label=noun)
+
+    @staticmethod
+    def _error(reason: str, question: str) -> OracleError:
+        return OracleError(f"question outside the grammar ({reason}): {question!r}")
+
+
+# --------------------------------------------------------------------------- phrasing
+
+
+def article(phrase: str) -> str:
+    """ "a" or "an" for the phrase that follows it, by the sound of its first word."""
+    data = _data()
+    word = phrase.split()[0].lower() if phrase.split() else ""
+    if word.startswith(data.an_before):
+        return "an"
+    if word.startswith(data.a_before):
+        return "a"
+    return "an" if word[:1] in ("a", "e", "i", "o", "u") else "a"
+
+
+def is_hedged(text: str) -> bool:
+    """Whether a reply says one of the data file's hedges ("I think", "probably")."""
+    low = " ".join(text.lower().split())
+    return any(re.search(rf"(?<![a-z']){re.escape(h)}(?![a-z'])", low) for h in _data().hedges)
+
+
+def _upper_first(text: str) -> str:
+    return text[:1].upper() + text[1:]
+
+
+def render(template: str, labels: Labels | None = None, count: int = 0) -> str:
+    """Fill one reply template with the labels meant (and a count, for clarifying)."""
+    data = _data()
+    color = labels.color if labels and labels.color else ""
+    shape = labels.shape if labels and labels.shape else ""
+    obj = f"{color} {shape}".strip()
+    fields = {
+        "object": obj,
+        "a_object": f"{article(obj)} {obj}" if obj else "",
+        "color": color,
+        "shape": shape,
+        "a_shape": f"{article(shape)} {shape}" if shape else "",
+        "count": data.numbers[count] if 0 <= count < len(data.numbers) else str(count),
+    }
+    for name in ("object", "a_object", "color", "shape", "a_shape", "count"):
+        fields[_upper_first(name)] = _upper_first(fields[name])
+    fields["Title"] = " ".join(w.capitalize() for w in obj.split())
+    return template.format_map(fields)
+
+
+# --------------------------------------------------------------------------- the oracle
+
+
+class Oracle:
+    """A simulated human who knows the truth scene and answers questions about it.
+
+    Options beyond the paper, all off by default: `noise` (each label given is
+    wrong with this probability: another palette color or shape), `dont_know`
+    (the probability of an "I don't know" instead of an answer),
+    `guess_ambiguous` (when several objects fit, answer for one of them at
+    random instead of asking which one). `natural=False` gives the plain
+    "<color> <shape>" replies; `palette` is where wrong colors come from
+    (scenes.palette's default palette, SPEC's nine object colors, when None).
+    """
+
+    def __init__(
+        self,
+        scene: Scene,
+        rng: np.random.Generator,
+        *,
+        noise: float = 0.0,
+        dont_know: float = 0.0,
+        guess_ambiguous: bool = False,
+        natural: bool = True,
+        palette: Iterable[str] | None = None,
+    ) -> None:
+        for name, p in (("noise", noise), ("dont_know", dont_know)):
+            if not 0.0 <= p <= 1.0:
+                raise OracleError(f"{name} must be a probability in [0, 1], got {p}")
+        data = _data()
+        self.scene = scene
+        self.rng = rng
+        self.noise = float(noise)
+        self.dont_know = float(dont_know)
+        self.guess_ambiguous = guess_ambiguous
+        self.natural = natural
+        chosen = DEFAULT_COLORS if palette is None else tuple(palette)
+        self.palette: tuple[str, ...] = tuple(dict.fromkeys(chosen))
+        if self.noise > 0 and len(self.palette) < 2:
+            raise OracleError("noise needs a palette of at least two colors")
+        self._shapes = tuple(dict.fromkeys((*data.shapes, *(o.shape for o in scene.objects))))
+        colors = (*data.colors, *self.palette, *(o.color for o in scene.objects))
+        self._reader = _Reader(colors, self._shapes)
+
+        # Regions and neighbor relations from the TRUE centroids, computed once.
+        self._objects = scene.objects
+        xy = np.array([(o.x, o.y) for o in scene.objects], dtype=float).reshape(-1, 2)
+        self._regions = regions(xy, scene.width, scene.height)
+        # (index, REL) -> indices n with "index REL n".
+        self._related: dict[tuple[int, str], list[int]] = {}
+        for a, rel, b in relations(xy):
+            self._related.setdefault((a, rel), []).append(b)
+
+    # ---------------------------------------------------------------- reading
+
+    def read(self, question: str) -> Reading:
+        """Parse a question and find the truth objects it can mean (SPEC's x)."""
+        qtype, context = self._reader.read(question)
+        return Reading(question, qtype, context, self._matches(context))
+
+    def _matches(self, context: Context) -> tuple[int, ...]:
+        objs = self._objects
+        out = []
+        for i, obj in enumerate(objs):
+            if not context.head.fits(obj):
+                continue
+            if all(self._satisfies(i, item) for item in context.items):
+                out.append(obj.id)
+        return tuple(out)
+
+    def _satisfies(self, i: int, item: GlobalItem | LocalItem) -> bool:
+        if isinstance(item, GlobalItem):
+            return int(self._regions[i]) == item.region
+        # relations() never relates an object to itself, so n != i holds here.
+        return any(
+            item.neighbor.fits(self._objects[n]) for n in self._related.get((i, item.relation), ())
+        )
+
+    # ---------------------------------------------------------------- answering
+
+    def answer(self, question: str) -> OracleReply:
+        """Reply to a question as the configured human would.
+
+        Draws from the rng in a fixed order (guess, don't-know, noise per
+        label, phrasing), so that a seed fixes every reply.
+        """
+        reading = self.read(question)
+        matches = reading.matches
+        if not matches:
+            return self._reply("no_match", reading)
+        guessed = len(matches) > 1
+        if guessed and not self.guess_ambiguous:
+            return self._reply("ambiguous", reading, count=len(matches))
+        target = matches[int(self.rng.integers(len(matches)))] if guessed else matches[0]
+        if self.dont_know > 0 and self.rng.random() < self.dont_know:
+            return self._reply("dont_know", reading, target=target, guessed=guessed)
+        truth = self.scene.object(target)
+        color = truth.color if reading.type in ("object", "color") else None
+        shape = truth.shape if reading.type in ("object", "shape") else None
+        corrupted: list[str] = []
+        if color is not None and self._flip():
+            color = self._other(self.palette, color)
+            corrupted.append("color")
+        if shape is not None and self._flip():
+            shape = self._other(self._shapes, shape)
+            corrupted.append("shape")
+        return self._reply(
+            "answered",
+            reading,
+            labels=Labels(color, shape),
+            target=target,
+            guessed=guessed,
+            corrupted=tuple(corrupted),
+        )
+
+    def _flip(self) -> bool:
+        return self.noise > 0 and self.rng.random() < self.noise
+
+    def _other(self, choices: Sequence[str], true: str) -> str:
+        """A label other than the true one, uniformly (the palette has two or more)."""
+        others = [c for c in choices if c != true]
+        return others[int(self.rng.integers(len(others)))]
+
+    def _reply(
+        self,
+        outcome: Outcome,
+        reading: Reading,
+        *,
+        labels: Labels | None = None,
+        target: int | None = None,
+        count: int = 0,
+        guessed: bool = False,
+        corrupted: tuple[str, ...] = (),
+    ) -> OracleReply:
+        data = _data()
+        kind = reading.type if outcome == "answered" else outcome
+        templates = (data.natural if self.natural else data.plain).of(kind)
+        template = (
+            templates[int(self.rng.integers(len(templates)))] if self.natural else templates[0]
+        )
+        text = render(template, labels, count)
+        return OracleReply(
+            text=text,
+            labels=labels,
+            outcome=outcome,
+            target=target,
+            reading=reading,
+            guessed=guessed,
+            corrupted=corrupted,
+            hedged=outcome == "answered" and is_hedged(text),
+        )
+
+
+def phrasings(natural: bool = True) -> Mapping[str, tuple[str, ...]]:
+    """Every reply template by kind (object, color, shape, ambiguous, dont_know, no_match)."""
+    p = _data().natural if natural else _data().plain
+    kinds = ("object", "color", "shape", "ambiguous", "dont_know", "no_match")
+    return {k: p.of(k) for k in kinds}
+
+
+def vocabulary() -> tuple[frozenset[str], tuple[str, ...]]:
+    """The color and shape words the oracle understands in questions by default."""
+    return _data().colors, _data().shapes
