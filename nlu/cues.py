@@ -1,0 +1,110 @@
+"""The closed-class phrases that steer parsing: intent cues, hedges, negators, frames.
+
+They live in nlu/data/cues.toml, one list per role, so that a new way of
+saying "I don't know" is a data change. This module only loads and checks
+them; nlu/matching.py turns them into spaCy patterns.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from types import MappingProxyType
+
+from curiobot.nlu.lexicon import LexiconError
+
+#: Roles whose phrases decide the intent of a reply, in the data file's order.
+INTENT_ROLES: tuple[str, ...] = (
+    "quit",
+    "help",
+    "clarify",
+    "dont_know",
+    "affirm",
+    "deny",
+    "chitchat",
+)
+
+#: Every role a matched phrase can have. "frame" and "modifier" phrases
+#: carry no meaning of their own; they only make room for an answer.
+ROLES: tuple[str, ...] = (
+    *INTENT_ROLES,
+    "hedge",
+    "correction",
+    "negator",
+    "assertion",
+    "break",
+    "frame",
+    "modifier",
+)
+
+
+@dataclass(frozen=True)
+class CueBook:
+    """The phrases of every role, as written in the data file."""
+
+    phrases: Mapping[str, tuple[str, ...]]  # role -> phrases
+    thinking: frozenset[str]  # verbs after which an assertion stays negated
+    quantifiers: tuple[str, ...]  # what "<num>" stands for, besides numerals
+    norms: Mapping[str, str]  # token spelling -> normal form
+
+    def of(self, role: str) -> tuple[str, ...]:
+        return self.phrases.get(role, ())
+
+
+def _list(table: Mapping[str, object], key: str, where: str) -> tuple[str, ...]:
+    value = table.get(key, [])
+    if not isinstance(value, list) or not all(isinstance(v, str) and v.strip() for v in value):
+        raise LexiconError(f"cues: {where}.{key} must be a list of non-empty strings")
+    return tuple(v.strip().lower() for v in value)
+
+
+def _section(data: Mapping[str, object], key: str) -> Mapping[str, object]:
+    value = data.get(key, {})
+    if not isinstance(value, dict):
+        raise LexiconError(f"cues: [{key}] must be a table")
+    return value
+
+
+def build_cues(data: Mapping[str, object]) -> CueBook:
+    """Build a CueBook from the parsed TOML document (see nlu/data/cues.toml)."""
+    intents = _section(data, "intents")
+    unknown = set(intents) - set(INTENT_ROLES)
+    if unknown:
+        raise LexiconError(f"cues: unknown intent role(s) {', '.join(sorted(unknown))}")
+    phrases: dict[str, tuple[str, ...]] = {
+        role: _list(intents, role, "intents") for role in INTENT_ROLES
+    }
+    negation = _section(data, "negation")
+    frames = _section(data, "frames")
+    phrases["hedge"] = _list(_section(data, "hedges"), "phrases", "hedges")
+    phrases["correction"] = _list(_section(data, "corrections"), "phrases", "corrections")
+    phrases["negator"] = _list(negation, "negators", "negation")
+    phrases["assertion"] = _list(negation, "assertions", "negation")
+    phrases["break"] = _list(negation, "breaks", "negation")
+    phrases["frame"] = _list(frames, "phrases", "frames")
+    phrases["modifier"] = _list(frames, "modifiers", "frames")
+    norms = _section(data, "norms")
+    if not all(isinstance(v, str) for v in norms.values()):
+        raise LexiconError("cues: [norms] values must be strings")
+    return CueBook(
+        phrases=MappingProxyType(phrases),
+        thinking=frozenset(_list(negation, "thinking", "negation")),
+        quantifiers=_list(_section(data, "numbers"), "quantifiers", "numbers"),
+        norms=MappingProxyType({k.lower(): str(v) for k, v in norms.items()}),
+    )
+
+
+def load_cues(path: Path | None = None) -> CueBook:
+    """Load the bundled cue book, or the TOML file at `path`."""
+    try:
+        if path is None:
+            raw = resources.files("curiobot.nlu").joinpath("data/cues.toml").read_bytes()
+        else:
+            raw = Path(path).read_bytes()
+        data = tomllib.loads(raw.decode("utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise LexiconError(f"cues: cannot read {path or 'bundled cues'}: {exc}") from exc
+    return build_cues(data)

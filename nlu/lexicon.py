@@ -1,0 +1,189 @@
+"""The label vocabulary: which words name colors and shapes, and their canonical labels.
+
+The vocabulary is data (nlu/data/lexicon.toml), so that adding a color or a
+synonym never means touching the parser. Every surface form a reply may use
+("gray", "plus sign", "crosses", "pale blue") maps to one `Term` holding the
+canonical label the rest of curiobot sees ("grey", "cross", "light blue").
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass
+from importlib import resources
+from pathlib import Path
+from types import MappingProxyType
+from typing import Literal
+
+Kind = Literal["color", "shape", "intensifier"]
+
+
+class LexiconError(ValueError):
+    """A lexicon data file is malformed; the message is one line."""
+
+
+@dataclass(frozen=True)
+class Term:
+    """One surface form and what it means."""
+
+    form: str  # normalized: lowercase words joined by single spaces
+    kind: Kind
+    label: str  # canonical label ("" for intensifiers)
+
+
+def normalize_phrase(text: str) -> str:
+    """Lowercase, hyphens as spaces, single spaces: how lexicon forms are keyed."""
+    return " ".join(text.lower().replace("-", " ").split())
+
+
+def plural(form: str) -> str:
+    """English plural of the last word of `form` by the regular s / es rule."""
+    head, _, last = form.rpartition(" ")
+    if last.endswith(("s", "x", "z", "ch", "sh")):
+        last += "es"
+    elif last.endswith("y") and last[-2:-1] not in ("a", "e", "i", "o", "u"):
+        last = last[:-1] + "ies"
+    else:
+        last += "s"
+    return f"{head} {last}" if head else last
+
+
+@dataclass(frozen=True)
+class Lexicon:
+    """Canonical color and shape labels and every surface form that names them."""
+
+    colors: frozenset[str]
+    shapes: frozenset[str]
+    terms: Mapping[str, Term]  # form -> term, read-only
+    plurals: Mapping[str, str]  # plural form -> singular form, for the lemmatizer
+    shade_bases: Mapping[str, str]  # shade label -> base color ("light blue" -> "blue")
+
+    def term(self, word: str) -> Term | None:
+        """The term a surface form names, if any (case and hyphens ignored)."""
+        return self.terms.get(normalize_phrase(word))
+
+    def canonical(self, word: str) -> str | None:
+        """The canonical label of a color or shape form ("gray" -> "grey"), else None."""
+        term = self.term(word)
+        return term.label if term is not None and term.kind != "intensifier" else None
+
+    def is_color(self, word: str) -> bool:
+        term = self.term(word)
+        return term is not None and term.kind == "color"
+
+    def is_shape(self, word: str) -> bool:
+        term = self.term(word)
+        return term is not None and term.kind == "shape"
+
+    def base_color(self, label: str) -> str:
+        """The color a shade is a kind of ("dark green" -> "green"); other labels unchanged."""
+        return self.shade_bases.get(label, label)
+
+    @property
+    def single_forms(self) -> frozenset[str]:
+        """One-word surface forms: the targets of typo correction."""
+        return frozenset(form for form in self.terms if " " not in form)
+
+
+def _strings(value: object, where: str) -> list[str]:
+    if not isinstance(value, list) or not all(isinstance(v, str) for v in value):
+        raise LexiconError(f"lexicon: {where} must be a list of strings")
+    return list(value)
+
+
+def _table(data: Mapping[str, object], key: str) -> Mapping[str, object]:
+    value = data.get(key, {})
+    if not isinstance(value, dict):
+        raise LexiconError(f"lexicon: [{key}] must be a table")
+    return value
+
+
+def build_lexicon(data: Mapping[str, object]) -> Lexicon:
+    """Build a Lexicon from the parsed TOML document (see nlu/data/lexicon.toml)."""
+    terms: dict[str, Term] = {}
+    plurals: dict[str, str] = {}
+
+    def add(form: str, kind: Kind, label: str) -> None:
+        key = normalize_phrase(form)
+        if not key:
+            raise LexiconError(f"lexicon: empty form for {label!r}")
+        old = terms.get(key)
+        if old is not None and (old.kind, old.label) != (kind, label):
+            raise LexiconError(f"lexicon: {key!r} names both {old.label!r} and {label!r}")
+        terms[key] = Term(key, kind, label)
+
+    colors_table = _table(data, "colors")
+    color_forms: dict[str, list[str]] = {}
+    for label, variants in colors_table.items():
+        canon = normalize_phrase(label)
+        forms = [canon, *map(normalize_phrase, _strings(variants, f"colors.{label}"))]
+        color_forms[canon] = forms
+        for form in forms:
+            add(form, "color", canon)
+
+    shades = _table(data, "shades")
+    shade_bases: dict[str, str] = {}
+    prefixes = shades.get("prefixes", {})
+    if not isinstance(prefixes, dict):
+        raise LexiconError("lexicon: [shades.prefixes] must be a table")
+    for base in _strings(shades.get("bases", []), "shades.bases"):
+        base = normalize_phrase(base)
+        if base not in color_forms:
+            raise LexiconError(f"lexicon: shade base {base!r} is not a color")
+        for prefix, prefix_variants in prefixes.items():
+            label = f"{normalize_phrase(prefix)} {base}"
+            shade_bases[label] = base
+            words = [prefix, *_strings(prefix_variants, f"shades.prefixes.{prefix}")]
+            for word in words:
+                for base_form in color_forms[base]:
+                    add(f"{word} {base_form}", "color", label)
+
+    intensifiers = _table(data, "intensifiers")
+    for word in _strings(intensifiers.get("words", []), "intensifiers.words"):
+        add(word, "intensifier", "")
+
+    for label, variants in _table(data, "shapes").items():
+        canon = normalize_phrase(label)
+        for form in [canon, *map(normalize_phrase, _strings(variants, f"shapes.{label}"))]:
+            add(form, "shape", canon)
+            many = plural(form)
+            add(many, "shape", canon)
+            plurals[many] = form
+
+    for many, one in _table(data, "plurals").items():
+        if not isinstance(one, str):
+            raise LexiconError(f"lexicon: plurals.{many} must be a string")
+        term = terms.get(normalize_phrase(one))
+        if term is None or term.kind != "shape":
+            raise LexiconError(f"lexicon: plural {many!r} of unknown shape form {one!r}")
+        add(many, "shape", term.label)
+        plurals[normalize_phrase(many)] = normalize_phrase(one)
+
+    colors = frozenset(t.label for t in terms.values() if t.kind == "color")
+    shapes = frozenset(t.label for t in terms.values() if t.kind == "shape")
+    return Lexicon(
+        colors=colors,
+        shapes=shapes,
+        terms=MappingProxyType(terms),
+        plurals=MappingProxyType(plurals),
+        shade_bases=MappingProxyType(shade_bases),
+    )
+
+
+def load_lexicon(path: Path | None = None) -> Lexicon:
+    """Load the bundled lexicon, or the TOML file at `path`."""
+    try:
+        if path is None:
+            raw = resources.files("curiobot.nlu").joinpath("data/lexicon.toml").read_bytes()
+        else:
+            raw = Path(path).read_bytes()
+        data = tomllib.loads(raw.decode("utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
+        raise LexiconError(f"lexicon: cannot read {path or 'bundled lexicon'}: {exc}") from exc
+    return build_lexicon(data)
+
+
+def words_of(phrases: Iterable[str]) -> set[str]:
+    """Every word of every phrase (used to tell known words from keyboard mash)."""
+    return {word for phrase in phrases for word in normalize_phrase(phrase).split()}
