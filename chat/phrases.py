@@ -52,10 +52,11 @@ def known_summary(kb: KnowledgeBase) -> str:
 
 def learned_line(update: Any, before: float, kb: KnowledgeBase) -> str:
     """ "Learned: orange trapezoid. That also labels 2 other orange objects." """
-    labels = [label for _, label in update.learned]
+    labels = [label for feature, label in update.learned if feature != "object"]
     obj = update.object_label
-    if obj and obj not in labels and obj != " ".join(labels):
-        labels.append(obj)
+    if obj:
+        # A compositional label already says its features ("orange trapezoid").
+        labels = [obj] if set(obj.split()) >= set(labels) else [*labels, obj]
     if not labels:
         return line("learned_nothing_new")
     text = line("learned", labels=" ".join(labels) if len(labels) <= 2 else join_words(labels))

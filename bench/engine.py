@@ -1,0 +1,117 @@
+"""Benchmark: median time from an answer to the next chosen question, at level 3.
+
+For each scene size it builds a synthetic perceived scene (random centroids,
+random colour and shape instances from the default palette and the 15
+shapes), gives the robot four objects' labels, and runs the proposed strategy
+with a ground-truth answerer: a question whose context fits exactly one object
+is answered, any other fails as "which one?". It times `tell` + the next `ask`
+after each answer, and prints the median, plus the candidate count and the
+peak traced memory of the 1,000-object run.
+
+    /work/venv/bin/python bench/engine.py [--sizes 30,100,300,1000] [--scenes 3]
+"""
+
+from __future__ import annotations
+
+import argparse
+import statistics
+import time
+import tracemalloc
+
+import numpy as np
+
+from curiobot.core import Answer, Engine, KnowledgeBase
+from curiobot.scenes.model import PerceivedObject, PerceivedScene
+from curiobot.scenes.palette import DEFAULT_COLORS
+from curiobot.scenes.perception import canonical_color_value, canonical_shape_descriptor
+from curiobot.scenes.shapes import SHAPES
+
+
+def synthetic(m: int, seed: int) -> tuple[PerceivedScene, dict[int, tuple[str, str]]]:
+    """m objects on a jittered grid (no two centroids closer than the cell), random labels."""
+    rng = np.random.default_rng(seed)
+    side = int(np.ceil(np.sqrt(m)))
+    cell = 40.0
+    width = height = int(side * cell)
+    cells = rng.permutation(side * side)[:m]
+    colors = [c for c in DEFAULT_COLORS if c != "black"]
+    objs, truth = [], {}
+    for k, c in enumerate(cells):
+        color = colors[rng.integers(len(colors))]
+        shape = SHAPES[rng.integers(len(SHAPES))]
+        x = (c % side + 0.5 + rng.uniform(-0.3, 0.3)) * cell
+        y = (c // side + 0.5 + rng.uniform(-0.3, 0.3)) * cell
+        objs.append(
+            PerceivedObject(
+                id=k,
+                x=float(x),
+                y=float(y),
+                color_value=canonical_color_value(color),
+                shape_descriptor=canonical_shape_descriptor(shape),
+                color_instance=colors.index(color),
+                shape_instance=SHAPES.index(shape),
+                area=400.0,
+            )
+        )
+        truth[k] = (color, shape)
+    return PerceivedScene(width, height, tuple(objs)), truth
+
+
+def run(m: int, seed: int) -> tuple[list[float], int, int]:
+    scene, truth = synthetic(m, seed)
+    rng = np.random.default_rng(seed + 1)
+    known = {
+        int(k): Answer.of(color=truth[int(k)][0], shape=truth[int(k)][1])
+        for k in rng.choice(m, size=4, replace=False)
+    }
+    kb = KnowledgeBase.from_scene(scene, known_objects=known)
+    engine = Engine(kb, "proposed", seed=seed, max_level=3)
+    times: list[float] = []
+    candidates = 0
+    sel = engine.ask()
+    while sel is not None:
+        candidates = max(candidates, sel.candidates)
+        q = sel.query
+        if q.matches == 1:
+            color, shape = truth[q.target]
+            labels = {"color": color, "shape": shape}
+            answer = (
+                Answer.of(**labels) if q.type == "object" else Answer.of(**{q.type: labels[q.type]})
+            )
+            t0 = time.perf_counter()
+            engine.tell(answer)
+            sel = engine.ask()
+            times.append(time.perf_counter() - t0)
+        else:
+            engine.fail("ambiguous")
+            sel = engine.ask()
+    return times, candidates, engine.questions
+
+
+def main() -> None:
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--sizes", default="30,100,300,1000")
+    ap.add_argument("--scenes", type=int, default=3)
+    args = ap.parse_args()
+    canonical_shape_descriptor("star")  # warm perception's cache outside the timings
+    print(f"{'objects':>8} {'median ms':>10} {'p90 ms':>8} {'answers':>8} {'max cand':>9}")
+    for m in (int(s) for s in args.sizes.split(",")):
+        times: list[float] = []
+        cand = 0
+        for seed in range(args.scenes):
+            t, c, _ = run(m, seed)
+            times += t
+            cand = max(cand, c)
+        ms = sorted(1000 * t for t in times)
+        p90 = ms[int(0.9 * (len(ms) - 1))]
+        print(f"{m:>8} {statistics.median(ms):>10.2f} {p90:>8.2f} {len(ms):>8} {cand:>9}")
+    if "1000" in args.sizes.split(","):
+        tracemalloc.start()
+        run(1000, 0)
+        _, peak = tracemalloc.get_traced_memory()
+        tracemalloc.stop()
+        print(f"peak traced memory at 1000 objects: {peak / 2**20:.1f} MiB")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,184 @@
+"""Learned models: what outlives a scene, and its versioned JSON file.
+
+A feature label's model is a value (a colour prototype, a shape descriptor):
+in a new scene every feature instance whose value the model recognises gets
+the label. A non-compositional object label ("mug") is remembered as the
+values of all its features, and is recognised when all of them match.
+Compositional object labels need no model: they follow from the features.
+
+The file is versioned and checked field by field, so that a corrupt or foreign
+file is refused with a one-line `KnowledgeError` (and never overwritten).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import tempfile
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from curiobot.core.errors import KnowledgeError
+
+MEMORY_FORMAT = "curiobot-knowledge"
+MEMORY_VERSION = 1
+
+Value = tuple[float, ...]
+
+
+@dataclass(frozen=True, slots=True)
+class Model:
+    """A learned feature label: `label` names values that `same` matches with `value`."""
+
+    feature: str
+    label: str
+    value: Value
+
+
+@dataclass(frozen=True, slots=True)
+class ObjectModel:
+    """A learned non-compositional object label and the values of its features."""
+
+    label: str
+    values: tuple[tuple[str, Value], ...]
+
+    def value(self, feature: str) -> Value | None:
+        for name, value in self.values:
+            if name == feature:
+                return value
+        return None
+
+
+@dataclass(frozen=True, slots=True)
+class Memory:
+    """Everything a knowledge base carries into the next scene."""
+
+    models: tuple[Model, ...] = ()
+    objects: tuple[ObjectModel, ...] = ()
+
+    def labels(self, feature: str) -> tuple[str, ...]:
+        """Distinct labels with a model for a feature, in the order they were learned."""
+        return tuple(dict.fromkeys(m.label for m in self.models if m.feature == feature))
+
+    def object_labels(self) -> tuple[str, ...]:
+        return tuple(dict.fromkeys(o.label for o in self.objects))
+
+    def to_json(self) -> dict[str, Any]:
+        return {
+            "format": MEMORY_FORMAT,
+            "version": MEMORY_VERSION,
+            "models": [
+                {"feature": m.feature, "label": m.label, "value": [_round(v) for v in m.value]}
+                for m in self.models
+            ],
+            "objects": [
+                {
+                    "label": o.label,
+                    "values": {name: [_round(v) for v in value] for name, value in o.values},
+                }
+                for o in self.objects
+            ],
+        }
+
+    @classmethod
+    def from_json(cls, doc: Any) -> Memory:
+        """Validate a parsed knowledge document; KnowledgeError names what is wrong."""
+        if not isinstance(doc, Mapping):
+            raise KnowledgeError("a knowledge file must hold a JSON object")
+        if doc.get("format") != MEMORY_FORMAT:
+            raise KnowledgeError("not a curiobot knowledge file (missing or wrong 'format')")
+        version = doc.get("version")
+        if version != MEMORY_VERSION:
+            raise KnowledgeError(
+                f"unsupported knowledge file version {version!r} (expected {MEMORY_VERSION})"
+            )
+        models_doc = doc.get("models")
+        objects_doc = doc.get("objects", [])
+        if not isinstance(models_doc, list) or not isinstance(objects_doc, list):
+            raise KnowledgeError("knowledge file fields 'models' and 'objects' must be lists")
+        models = []
+        for i, m in enumerate(models_doc):
+            where = f"model {i}"
+            if not isinstance(m, Mapping):
+                raise KnowledgeError(f"{where} is not a JSON object")
+            models.append(
+                Model(_text(m, "feature", where), _text(m, "label", where), _vector(m, where))
+            )
+        objects = []
+        for i, o in enumerate(objects_doc):
+            where = f"object model {i}"
+            if not isinstance(o, Mapping):
+                raise KnowledgeError(f"{where} is not a JSON object")
+            values = o.get("values")
+            if not isinstance(values, Mapping) or not values:
+                raise KnowledgeError(f"{where} needs a non-empty 'values' object")
+            parts = tuple(
+                (str(name), _vector({"value": v}, f"{where} {name}"))
+                for name, v in sorted(values.items())
+            )
+            objects.append(ObjectModel(_text(o, "label", where), parts))
+        return cls(tuple(models), tuple(objects))
+
+    def save(self, path: str | Path) -> None:
+        """Write the file atomically, so that a crash never leaves half a file."""
+        p = Path(path)
+        text = json.dumps(self.to_json(), indent=2) + "\n"
+        try:
+            fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", dir=p.parent or Path("."))
+            with os.fdopen(fd, "w", encoding="utf-8") as fh:
+                fh.write(text)
+            os.replace(tmp, p)
+        except OSError as exc:
+            raise KnowledgeError(f"cannot write knowledge file {p}: {exc}") from None
+
+    @classmethod
+    def load(cls, path: str | Path) -> Memory:
+        """Read a knowledge file; a missing, unreadable or corrupt file is a KnowledgeError."""
+        p = Path(path)
+        try:
+            raw = p.read_text(encoding="utf-8")
+        except FileNotFoundError:
+            raise KnowledgeError(f"knowledge file not found: {p}") from None
+        except (OSError, UnicodeDecodeError) as exc:
+            raise KnowledgeError(f"cannot read knowledge file {p}: {exc}") from None
+        try:
+            doc = json.loads(raw)
+        except json.JSONDecodeError as exc:
+            raise KnowledgeError(f"{p} is not valid JSON (line {exc.lineno}: {exc.msg})") from None
+        try:
+            return cls.from_json(doc)
+        except KnowledgeError as exc:
+            raise KnowledgeError(f"{p}: {exc}") from None
+
+    @classmethod
+    def load_or_none(cls, path: str | Path) -> Memory | None:
+        """`load`, but None for a file that does not exist yet (it starts afresh)."""
+        if not Path(path).exists():
+            return None
+        return cls.load(path)
+
+
+def _round(v: float) -> float:
+    return round(float(v), 6)
+
+
+def _text(doc: Mapping[str, Any], key: str, where: str) -> str:
+    value = doc.get(key)
+    if not isinstance(value, str) or not value.strip():
+        raise KnowledgeError(f"{where} needs a non-empty text field {key!r}")
+    return " ".join(value.lower().split())
+
+
+def _vector(doc: Mapping[str, Any], where: str) -> Value:
+    value = doc.get("value")
+    if not isinstance(value, Sequence) or isinstance(value, str) or not value:
+        raise KnowledgeError(f"{where} needs a non-empty list of numbers as its value")
+    out = []
+    for v in value:
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            raise KnowledgeError(f"{where} has a value that is not a finite number")
+        out.append(float(v))
+    return tuple(out)
