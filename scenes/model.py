@@ -167,13 +167,17 @@ def scene_from_json(doc: Any) -> Scene | PerceivedScene:
         raise SceneError("a scene file must hold a JSON object")
     version = _field(doc, "version", int, "scene")
     if version != SCENE_FILE_VERSION:
-        raise SceneError(f"unsupported scene file version {version} (expected {SCENE_FILE_VERSION})")
+        raise SceneError(
+            f"unsupported scene file version {version} (expected {SCENE_FILE_VERSION})"
+        )
     width = _field(doc, "width", int, "scene")
     height = _field(doc, "height", int, "scene")
     objects = _field(doc, "objects", list, "scene")
     kind = doc.get("kind")
     if kind is None:
-        perceived = bool(objects) and isinstance(objects[0], Mapping) and "color_instance" in objects[0]
+        perceived = (
+            bool(objects) and isinstance(objects[0], Mapping) and "color_instance" in objects[0]
+        )
         kind = "perceived" if perceived else "truth"
     if kind == "truth":
         return _truth_from_json(width, height, objects, doc.get("seed"))

@@ -7,6 +7,7 @@ compute the same regions and relations from their own data.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Sequence
 
@@ -16,6 +17,20 @@ import numpy as np
 ABOVE, BELOW, LEFT_OF, RIGHT_OF = "above", "below", "left of", "right of"
 RELATIONS: tuple[str, ...] = (ABOVE, BELOW, LEFT_OF, RIGHT_OF)
 INVERSE: dict[str, str] = {ABOVE: BELOW, BELOW: ABOVE, LEFT_OF: RIGHT_OF, RIGHT_OF: LEFT_OF}
+
+#: Short display names of the nine regions, by index (row * 3 + col). The question
+#: phrases ("in the top left corner of the scene", ...) are core's templates.
+REGION_NAMES: tuple[str, ...] = (
+    "top left",
+    "top center",
+    "top right",
+    "center left",
+    "center",
+    "center right",
+    "bottom left",
+    "bottom center",
+    "bottom right",
+)
 
 #: Half-width of each direction's cone; two cones overlap on the diagonals,
 #: which is why a pair can have two relations and never more.
@@ -82,7 +97,7 @@ def delaunay_edges(xy: np.ndarray) -> list[tuple[int, int]]:
     if m == 2 or np.linalg.matrix_rank(centered, tol=1e-9) < 2:
         _, _, vt = np.linalg.svd(centered, full_matrices=False)
         order = np.argsort(centered @ vt[0], kind="stable")
-        return sorted(tuple(sorted((int(a), int(b)))) for a, b in zip(order, order[1:], strict=False))
+        return sorted(tuple(sorted((int(a), int(b)))) for a, b in itertools.pairwise(order))
     from scipy.spatial import Delaunay  # deferred: scipy is only needed here
 
     tri = Delaunay(pts)
@@ -121,8 +136,6 @@ def relations(xy: np.ndarray) -> list[tuple[int, str, int]]:
     return out
 
 
-def relations_by_id(
-    ids: Sequence[int], xy: np.ndarray
-) -> list[tuple[int, str, int]]:
+def relations_by_id(ids: Sequence[int], xy: np.ndarray) -> list[tuple[int, str, int]]:
     """`relations` with object ids in place of indices."""
     return [(ids[a], rel, ids[b]) for a, rel, b in relations(xy)]
