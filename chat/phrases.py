@@ -56,7 +56,8 @@ def learned_line(update: Any, before: float, kb: KnowledgeBase) -> str:
     obj = update.object_label
     if obj:
         # A compositional label already says its features ("orange trapezoid").
-        labels = [obj] if obj == " ".join(labels) or not labels else [*labels, obj]
+        within = all(f" {label} " in f" {obj} " for label in labels)
+        labels = [obj] if within else [*labels, obj]
     if not labels:
         return line("learned_nothing_new")
     text = line("learned", labels=" ".join(labels) if len(labels) <= 2 else join_words(labels))
