@@ -137,9 +137,14 @@ class Summary:
     curve: tuple[float, ...]
     seconds: float
 
+    unusable: int = 0
+    #: Questions left open because the human left or a command withdrew them.
+    unanswered: int = 0
+
     @property
     def failed(self) -> int:
-        return self.questions - self.answered
+        """Questions the human was asked and could not or would not answer."""
+        return self.ambiguous + self.dont_know + self.skipped + self.unusable
 
 
 # --------------------------------------------------------------------------- speakers
@@ -482,4 +487,6 @@ class Conversation:
             knowledge=kb.percent,
             curve=tuple(self.curve),
             seconds=self.clock() - started,
+            unusable=outcomes.count("unusable"),
+            unanswered=outcomes.count("quit") + outcomes.count("withdrawn"),
         )

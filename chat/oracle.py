@@ -32,6 +32,7 @@ from importlib.resources import files
 from typing import Any, Literal
 
 import numpy as np
+
 from curiobot.scenes.model import Scene, SceneObject
 from curiobot.scenes.palette import DEFAULT_COLORS, EXTENDED_COLORS
 from curiobot.scenes.relations import regions, relations

@@ -39,7 +39,9 @@ def join_words(words: list[str]) -> str:
 def known_summary(kb: KnowledgeBase) -> str:
     """What the robot knows at the start, in one line."""
     known = kb.initial_summary()
-    objects = list(known["objects"])
+    # What it was told, then what it recognises here from earlier sessions.
+    labeled = (kb.label_of(i) for i in kb.labeled_objects)
+    objects = list(dict.fromkeys([*known["objects"], *(o for o in labeled if o)]))
     in_objects = {w for o in objects for w in o.split()}
     loose = [c for c in known["colors"] if c not in in_objects]
     loose += [s for s in known["shapes"] if s not in in_objects]
@@ -88,7 +90,7 @@ def summary_line(summary: Summary) -> str:
     seconds = f"{summary.seconds:.0f} s" if summary.seconds >= 10 else f"{summary.seconds:.1f} s"
     text = line(
         "summary",
-        questions=summary.questions,
+        questions=f"{summary.questions} question" + ("" if summary.questions == 1 else "s"),
         failed=summary.failed,
         ambiguous=summary.ambiguous,
         dont_know=summary.dont_know,
@@ -96,6 +98,8 @@ def summary_line(summary: Summary) -> str:
         percent=percent(summary.knowledge),
         seconds=seconds,
     )
+    if summary.unanswered:
+        text += " " + line("summary_unanswered", n=summary.unanswered)
     if summary.complete:
         text = line("summary_complete") + " " + text
     return text

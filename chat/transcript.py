@@ -26,6 +26,7 @@ HEADER_DEFAULTS: dict[str, str] = {
     "reask": "on",
     "max-level": "3",
     "kb": "",
+    "kb-start": "",
 }
 
 
@@ -288,7 +289,9 @@ def check_assertion(path: Path, step: Step, state: State) -> Mismatch | None:
         actual = f"not complete (knowledge {state.knowledge:.1f}%)"
     if ok:
         return None
-    return Mismatch(path, step.line, f"expect {step.text}", (actual,), "assertion failed")
+    expected = {"knows": f"knows {step.text}", "not_knows": f"not knows {step.text}"}
+    what = expected.get(step.mode, step.text)
+    return Mismatch(path, step.line, f"expect {what}", (actual,), "assertion failed")
 
 
 # --------------------------------------------------------------------------- the scripted human

@@ -15,6 +15,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+
 from curiobot.chat.oracle import Labels, Oracle, OracleError
 from curiobot.scenes.model import Scene, SceneObject
 from curiobot.scenes.relations import relations

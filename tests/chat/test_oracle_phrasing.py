@@ -6,6 +6,7 @@ import re
 
 import numpy as np
 import pytest
+
 from curiobot.chat.oracle import (
     Labels,
     Oracle,

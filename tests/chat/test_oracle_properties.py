@@ -9,11 +9,12 @@ the scenes module's scalar `region_of` and its relation triples.
 from __future__ import annotations
 
 import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
 from curiobot.chat.oracle import Oracle
 from curiobot.scenes.model import Scene, SceneObject
 from curiobot.scenes.relations import region_of, relations_by_id
-from hypothesis import given, settings
-from hypothesis import strategies as st
 
 COLORS = ("red", "blue", "green")
 SHAPES = ("circle", "star", "cross")

@@ -1,0 +1,260 @@
+"""Replay scripted transcripts, and record live sessions as transcripts.
+
+`replay_file` runs a transcript (chat/transcript.py) through the chat's own
+conversation loop: the same scene loading and perception, knowledge base,
+engine, NLU and knowledge file as `curiobot chat`, with a `ScriptedHuman`
+in place of the keyboard. `Recorder` is the observer behind
+`curiobot chat --record FILE`, which writes what it sees as a transcript that
+replays green.
+"""
+
+from __future__ import annotations
+
+import shlex
+import shutil
+import tempfile
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from curiobot.chat.conversation import (
+    Conversation,
+    Policy,
+    QuestionRecord,
+    QuietObserver,
+    Reply,
+    Robot,
+    RobotLine,
+    Summary,
+)
+from curiobot.chat.transcript import (
+    HEADER_DEFAULTS,
+    ScriptedHuman,
+    State,
+    Transcript,
+    TranscriptError,
+    TranscriptMismatch,
+    parse_transcript,
+)
+
+if TYPE_CHECKING:
+    from curiobot.chat.session import ChatOptions, SessionContext
+    from curiobot.core.engine import Engine
+
+
+@dataclass(frozen=True, slots=True)
+class ReplayResult:
+    """The outcome of one transcript: passed, or the report of what went wrong."""
+
+    path: Path
+    ok: bool
+    report: str
+    summary: Summary | None = None
+
+
+def replay_file(path: str | Path) -> ReplayResult:
+    """Replay one transcript. A malformed one raises TranscriptError."""
+    transcript = parse_transcript(path)
+    with tempfile.TemporaryDirectory(prefix="curiobot-replay-") as work:
+        return _replay(transcript, Path(work))
+
+
+def _replay(transcript: Transcript, work: Path) -> ReplayResult:
+    header = dict(transcript.header)
+    kb_path = _knowledge_file(transcript, header, work)
+    human: ScriptedHuman | None = None
+    summary: Summary | None = None
+    try:
+        while True:
+            engine, conversation_for = _session(transcript, header, kb_path)
+            state = _state_of(engine)
+            if human is None:
+                human = ScriptedHuman(transcript, state)
+            else:
+                human.resume(state)
+            conversation = conversation_for(human)
+            summary = conversation.run()
+            human.finish()  # checks what follows; stops at a restart line
+            if human.restart is None:
+                break
+            header.update(_overrides(human.restart.text))
+    except TranscriptMismatch as exc:
+        return ReplayResult(transcript.path, False, exc.mismatch.render(), summary)
+    return ReplayResult(transcript.path, True, f"PASS {transcript.name}", summary)
+
+
+def _overrides(text: str) -> dict[str, str]:
+    out = {}
+    for item in filter(None, (part.strip() for part in text.split(";"))):
+        key, _, value = item.partition("=")
+        out[key.strip()] = value.strip()
+    return out
+
+
+def _knowledge_file(transcript: Transcript, header: dict[str, str], work: Path) -> Path | None:
+    """The replay's knowledge file: always in the scratch folder, never beside the transcript."""
+    name = header.get("kb", "")
+    start = header.get("kb-start", "")
+    if not name and not start:
+        return None
+    path = work / Path(name or "knowledge.json").name
+    if start:
+        source = transcript.path.parent / start
+        if not source.is_file():
+            line = transcript.header_lines.get("kb-start", 1)
+            raise TranscriptError(f"{transcript.path}:{line}: kb-start file not found: {source}")
+        shutil.copyfile(source, path)
+    return path
+
+
+def _options(transcript: Transcript, header: dict[str, str], kb: Path | None) -> ChatOptions:
+    from curiobot.chat.errors import UsageError
+    from curiobot.chat.session import ChatOptions
+
+    line = transcript.header_lines.get("scene", 1)
+    scene = header["scene"].strip()
+    kwargs: dict[str, object] = {}
+    if scene.startswith("--"):
+        words = shlex.split(scene)
+        try:
+            pairs = dict(zip(words[::2], words[1::2], strict=True))
+            kwargs = {"objects": int(pairs.pop("--objects")), "seed": int(pairs.pop("--seed", "0"))}
+        except (KeyError, ValueError):
+            pairs = {"?": "?"}
+        if pairs:
+            msg = f"scene must be a name, a file or '--objects N --seed S', got {scene!r}"
+            raise TranscriptError(f"{transcript.path}:{line}: {msg}")
+    elif scene.endswith(".png"):
+        kwargs = {"image": transcript.path.parent / scene}
+    elif scene.endswith(".json"):
+        kwargs = {"scene": str(transcript.path.parent / scene)}
+    else:
+        kwargs = {"scene": scene}
+    try:
+        return ChatOptions(
+            knows=header["knows"],
+            strategy=header["strategy"],
+            kb=kb,
+            max_level=int(header["max-level"]),
+            reask=header["reask"] == "on",
+            **kwargs,  # type: ignore[arg-type]
+        )
+    except UsageError as exc:
+        raise TranscriptError(f"{transcript.path}:{line}: {exc}") from None
+
+
+def _session(
+    transcript: Transcript, header: dict[str, str], kb_path: Path | None
+) -> tuple[Engine, Callable[[ScriptedHuman], Conversation]]:
+    """Build the engine and a conversation factory exactly as the chat does."""
+    from curiobot.chat.persistence import KnowledgeSaver, read_knowledge_file
+    from curiobot.chat.session import load_scene_for_chat
+    from curiobot.core.engine import Engine
+    from curiobot.core.errors import KnowledgeError
+    from curiobot.core.knowledge import KnowledgeBase
+    from curiobot.scenes.model import SceneError
+
+    options = _options(transcript, header, kb_path)
+    try:
+        memory = read_knowledge_file(kb_path) if kb_path is not None else None
+        scene = load_scene_for_chat(options)
+        kb = KnowledgeBase.from_scene(scene.perceived, knows=options.knows, memory=memory)
+        engine = Engine(kb, options.strategy, seed=int(header["seed"]), max_level=options.max_level)
+    except (SceneError, KnowledgeError) as exc:
+        raise TranscriptError(f"{transcript.path}:1: {exc}") from None
+    robot = Robot(engine)
+    policy = Policy(reask=options.reask)
+
+    def conversation_for(human: ScriptedHuman) -> Conversation:
+        return Conversation(robot, human, [KnowledgeSaver(kb_path)], policy)
+
+    return engine, conversation_for
+
+
+def _state_of(engine: Engine) -> Callable[[], State]:
+    def state() -> State:
+        kb = engine.kb
+        return State(
+            knowledge=kb.percent,
+            known_labels=frozenset(kb.known_labels()),
+            asked=engine.questions,
+            ambiguous=sum(1 for o in engine.outcomes if o == "ambiguous"),
+            complete=kb.complete,
+        )
+
+    return state
+
+
+# --------------------------------------------------------------------------- recording
+
+#: Robot lines that vary from run to run (times), so a recording leaves them out.
+_UNRECORDED = ("summary",)
+
+
+class Recorder(QuietObserver):
+    """Writes a live session as a transcript (`curiobot chat --record FILE`).
+
+    The header pins down everything the session depends on (scene, initial
+    knowledge, strategy, tie-break seed, policy); a knowledge file the session
+    started from is copied beside the transcript, so the replay starts from it too.
+    The file is written when the session ends, whichever way it ends.
+    """
+
+    def __init__(self, path: Path, context: SessionContext) -> None:
+        self.path = Path(path)
+        self.lines: list[str] = ["# Recorded by curiobot chat --record; replay: curiobot replay."]
+        self.lines += [f"{key}: {value}" for key, value in _header_for(context).items()]
+        kb = context.options.kb
+        if kb is not None and kb.is_file():
+            copy = self.path.with_name(self.path.stem + ".kb.json")
+            shutil.copyfile(kb, copy)
+            self.lines.append(f"kb-start: {copy.name}")
+        self.lines.append("")
+
+    def on_line(self, line: RobotLine) -> None:
+        if line.kind not in _UNRECORDED:
+            self.lines.append(f"robot: {line.text}")
+
+    def on_reply(self, reply: Reply) -> None:
+        self.lines.append(f"human: {reply.text}")
+
+    def on_record(self, record: QuestionRecord) -> None:
+        pass
+
+    def on_end(self, conversation: Conversation, summary: Summary) -> None:
+        self.lines.append(f"expect asked {summary.questions}")
+        self.lines.append(f"expect knowledge {summary.knowledge:.1f}%")
+        if summary.complete:
+            self.lines.append("expect complete")
+        self.path.write_text("\n".join(self.lines) + "\n", encoding="utf-8")
+
+
+def _header_for(context: SessionContext) -> dict[str, str]:
+    options = context.options
+    if options.objects is not None:
+        seed = 0 if options.seed is None else options.seed
+        scene = f"--objects {options.objects} --seed {seed}"
+    elif options.image is not None:
+        scene = str(options.image.resolve())
+    elif options.scene is not None and (options.scene.endswith(".json")):
+        scene = str(Path(options.scene).resolve())
+    else:
+        scene = options.scene or HEADER_DEFAULTS["scene"]
+    return {
+        "scene": scene,
+        "knows": options.knows,
+        "strategy": options.strategy,
+        "seed": str(context.scene.seed),
+        "reask": "on" if options.reask else "off",
+        "max-level": str(options.max_level),
+    }
+
+
+def recorder_factory(path: Path) -> Callable[[SessionContext], Recorder]:
+    """An observer factory for `build_session(extra_observers=...)`."""
+
+    def build(context: SessionContext) -> Recorder:
+        return Recorder(path, context)
+
+    return build
