@@ -110,7 +110,8 @@ def undone(kb: KnowledgeBase) -> str:
 
 
 def forgot(label: str, n: int) -> str:
-    return line("forgot", label=label, n=n)
+    what = "1 instance" if n == 1 else f"{n} instances"
+    return line("forgot", label=label, what=what)
 
 
 def not_known(label: str) -> str:

@@ -64,7 +64,7 @@ def test_negated_line_fails_when_said() -> None:
     ],
 )
 def test_assertions(line: str, state: State, ok: bool) -> None:
-    (step,) = _steps(line)
+    (step,) = [s for s in _steps("human: hi\n" + line) if s.kind == "assert"]
     assert (check_assertion(Path("t"), step, state) is None) is ok
 
 

@@ -1,0 +1,112 @@
+"""`curiobot chat`: teach the robot the names of the things in a scene.
+
+In a terminal it is an interactive chat (prompt_toolkit for input, rich for
+output); with stdin or stdout not a terminal it reads one reply per line and
+writes one plain line per robot utterance (SPEC section 3). Ctrl-C, Ctrl-D and
+/quit all end the session with exit code 0, knowledge saved with --kb.
+"""
+
+from __future__ import annotations
+
+import argparse
+import contextlib
+import signal
+import sys
+from types import FrameType
+
+from curiobot.chat.session import DEFAULT_KNOWS, ObserverFactory
+
+
+def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
+    p = subparsers.add_parser(
+        "chat",
+        help="teach the robot a scene, in a conversation",
+        description=(
+            "The robot looks at a scene of colored shapes and asks you what things are called, "
+            "until it knows every label. Answer in your own words; /help lists the commands."
+        ),
+    )
+    source = p.add_argument_group("scene (default: the bundled scene12)")
+    source.add_argument(
+        "--scene", metavar="FILE.json", help="a truth scene file, or a bundled scene name"
+    )
+    source.add_argument(
+        "--image", metavar="FILE.png", help="a picture of flat-colored shapes on white"
+    )
+    source.add_argument("--objects", type=int, metavar="N", help="a generated scene of N objects")
+    source.add_argument("--seed", type=int, metavar="S", help="the generated scene's seed")
+    p.add_argument(
+        "--knows",
+        default=DEFAULT_KNOWS,
+        metavar="LABELS",
+        help=f'labels the robot knows at the start (default "{DEFAULT_KNOWS}"; "" for none)',
+    )
+    p.add_argument("--strategy", default="proposed", help="question strategy (default proposed)")
+    p.add_argument(
+        "--max-level", type=int, default=3, metavar="N", help="highest question level, 1-3"
+    )
+    p.add_argument(
+        "--no-reask", action="store_true", help='do not re-ask about an object after "which one?"'
+    )
+    p.add_argument("--kb", metavar="FILE", help="knowledge file: loaded now, saved after each step")
+    p.add_argument("--log", metavar="FILE.jsonl", help="append one JSON line per question asked")
+    p.add_argument("--png", metavar="FILE", help="where to write the scene's picture")
+    p.add_argument(
+        "--point", action="store_true", help="circle the object asked about in the picture (demo)"
+    )
+    p.add_argument("--oracle", action="store_true", help="let the simulated human answer (demo)")
+    p.add_argument(
+        "--pace", type=float, metavar="SECONDS", help="pause between --oracle turns (default 0.8)"
+    )
+    p.add_argument(
+        "--study", action="store_true", help="user-study mode: no scores, a session id in the log"
+    )
+    p.add_argument(
+        "--record", metavar="FILE", help="write the session as a transcript that replays green"
+    )
+    p.set_defaults(run=run)
+
+
+def extra_observers(args: argparse.Namespace) -> list[ObserverFactory]:
+    """Observers that further options add to a session (e.g. a transcript recorder's --record).
+
+    Each is a factory called with the built session's context; the display,
+    knowledge saver and event log are always there and come first.
+    """
+    factories: list[ObserverFactory] = []
+    if args.record:
+        from pathlib import Path
+
+        from curiobot.chat.persistence import check_writable_target
+        from curiobot.chat.replay import recorder_factory
+
+        path = Path(args.record).expanduser()
+        check_writable_target(path, "transcript file")
+        factories.append(recorder_factory(path))
+    return factories
+
+
+def _interrupt(signum: int, frame: FrameType | None) -> None:
+    raise KeyboardInterrupt  # SIGTERM ends the session like Ctrl-C: cleanly, knowledge saved
+
+
+def run(args: argparse.Namespace) -> int:
+    from curiobot.chat.session import ChatOptions, build_session
+
+    options = ChatOptions.from_args(args)
+    signal.signal(signal.SIGTERM, _interrupt)
+    interactive = sys.stdin.isatty() and sys.stdout.isatty()
+    try:
+        session = build_session(
+            options,
+            stdin=sys.stdin.buffer,
+            stdout=sys.stdout,
+            interactive=interactive,
+            extra_observers=extra_observers(args),
+        )
+    except KeyboardInterrupt:
+        return 0  # left before the first question: nothing learned, nothing to save
+    # A second Ctrl-C while finishing: knowledge was saved at every update already.
+    with contextlib.suppress(KeyboardInterrupt):
+        session.run()
+    return 0

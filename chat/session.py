@@ -1,0 +1,435 @@
+"""A chat session, built from the command-line options of `curiobot chat`.
+
+`build_session` turns `ChatOptions` into the parts of one conversation: the
+truth scene (bundled, a file, or generated) rendered to pixels and perceived
+(the robot always perceives from pixels, never reads labels), the knowledge
+base (with --knows and whatever a --kb file remembers), the engine, the human
+(keyboard, pipe or the --oracle demo), and the observers (display, knowledge
+saver, event log, and any extra ones handed in, such as a transcript recorder).
+
+Everything a user can get wrong is checked first and cheaply, before OpenCV
+and spaCy load: conflicting options, an unreadable or corrupt --kb file, a log
+that cannot be opened, an unknown strategy. Each is a one-line error.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import threading
+import time
+import uuid
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+from typing import IO, TYPE_CHECKING, Any
+
+from curiobot.chat.conversation import Conversation, Observer, Policy, Robot, Summary
+from curiobot.chat.errors import UsageError
+
+if TYPE_CHECKING:
+    import numpy as np
+
+    from curiobot.chat.conversation import Human
+    from curiobot.chat.persistence import EventLog, KnowledgeSaver
+    from curiobot.chat.terminal import Display, SceneView
+    from curiobot.core.engine import Engine
+    from curiobot.core.knowledge import KnowledgeBase
+    from curiobot.core.memory import Memory
+    from curiobot.nlu import Parser
+    from curiobot.scenes.model import PerceivedScene, Scene
+
+#: What the robot knows without --knows: the paper's initial labels (SPEC section 3).
+DEFAULT_KNOWS = "pink star, green arrow, blue heart, yellow cross"
+#: The scene opened without a scene option.
+DEFAULT_SCENE = "scene12"
+#: Seconds between the simulated human's turns in a terminal, so a viewer can follow.
+ORACLE_PACE = 0.8
+
+
+@dataclass(frozen=True, slots=True)
+class ChatOptions:
+    """The options of `curiobot chat`, checked for consistency."""
+
+    scene: str | None = None
+    image: Path | None = None
+    objects: int | None = None
+    seed: int | None = None
+    knows: str = DEFAULT_KNOWS
+    strategy: str = "proposed"
+    kb: Path | None = None
+    log: Path | None = None
+    oracle: bool = False
+    study: bool = False
+    point: bool = False
+    png: Path | None = None
+    max_level: int = 3
+    reask: bool = True
+    #: Seconds between --oracle turns; None picks ORACLE_PACE in a terminal, 0 in a pipe.
+    pace: float | None = None
+
+    def __post_init__(self) -> None:
+        sources = [o for o in ("scene", "image", "objects") if getattr(self, o) is not None]
+        if len(sources) > 1:
+            raise UsageError(f"choose one of --scene, --image and --objects, not {sources}")
+        if self.seed is not None and self.objects is None:
+            raise UsageError("--seed needs --objects N (it seeds the generated scene)")
+        if self.oracle and self.image is not None:
+            raise UsageError("--oracle needs the scene's ground truth: use --scene or --objects")
+        if not 1 <= self.max_level <= 3:
+            raise UsageError(f"--max-level must be 1, 2 or 3, not {self.max_level}")
+        if self.pace is not None and self.pace < 0:
+            raise UsageError("--pace must not be negative")
+
+    @classmethod
+    def from_args(cls, args: argparse.Namespace) -> ChatOptions:
+        def path(value: str | None) -> Path | None:
+            return None if value is None else Path(value).expanduser()
+
+        return cls(
+            scene=args.scene,
+            image=path(args.image),
+            objects=args.objects,
+            seed=args.seed,
+            knows=args.knows,
+            strategy=args.strategy,
+            kb=path(args.kb),
+            log=path(args.log),
+            oracle=args.oracle,
+            study=args.study,
+            point=args.point,
+            png=path(args.png),
+            max_level=args.max_level,
+            reask=not args.no_reask,
+            pace=args.pace,
+        )
+
+
+@dataclass(frozen=True, slots=True)
+class LoadedScene:
+    """What the session looks at: pixels, what perception made of them, and the truth if known."""
+
+    image: np.ndarray
+    perceived: PerceivedScene
+    truth: Scene | None
+    source: str
+    seed: int
+
+
+@dataclass(frozen=True, slots=True)
+class SessionContext:
+    """What an extra observer (e.g. a transcript recorder) may need to build itself."""
+
+    options: ChatOptions
+    scene: LoadedScene
+    kb: KnowledgeBase
+    session_id: str
+
+
+#: Builds one extra observer for a session; see `build_session(extra_observers=...)`.
+ObserverFactory = Callable[[SessionContext], Observer]
+
+
+@dataclass
+class ChatSession:
+    """A ready conversation and the parts the command needs after it."""
+
+    options: ChatOptions
+    conversation: Conversation
+    display: Display
+    saver: KnowledgeSaver
+    log: EventLog | None
+    session_id: str
+    parser: BackgroundParser | None = None
+
+    def run(self) -> Summary:
+        """Show the scene, talk until done or the person leaves, say where knowledge went."""
+        from curiobot.chat import ui_text
+
+        self.display.start()
+        if self.options.study:
+            self.display.notice(f"Session: {self.session_id}")
+        if self.parser is not None:
+            self.parser.start()  # spaCy loads while the person reads the first question
+        try:
+            summary = self.conversation.run()
+        finally:
+            if self.log is not None:
+                self.log.close()
+            if self.parser is not None:
+                self.parser.wait()  # never leave the interpreter with an import half done
+        if self.options.kb is not None and self.options.kb.exists():
+            self.display.notice(ui_text.line("kb_saved_at_end", path=self.options.kb))
+        return summary
+
+
+class BackgroundParser:
+    """The reply parser, loaded on a thread so that the first question need not wait for spaCy.
+
+    Loading spaCy's pipeline is most of the chat's start-up time, and nothing
+    needs it before the first reply. A person takes seconds to read the scene
+    and the question, which hides the load entirely; a piped reply that comes
+    at once simply waits for it in `parse`. spaCy is still imported once.
+    """
+
+    def __init__(self, load: Callable[[], Parser]) -> None:
+        self._load = load
+        self._parser: Parser | None = None
+        self._error: BaseException | None = None
+        self._thread: threading.Thread | None = None
+        self._lock = threading.Lock()
+
+    def start(self) -> None:
+        with self._lock:
+            if self._thread is None:
+                self._thread = threading.Thread(
+                    target=self._run, name="curiobot-nlu-load", daemon=True
+                )
+                self._thread.start()
+
+    def _run(self) -> None:
+        try:
+            self._parser = self._load()
+        except BaseException as exc:  # handed to the thread that needs the parser
+            self._error = exc
+
+    def wait(self) -> None:
+        """Block until the load has finished (or failed)."""
+        self.start()
+        assert self._thread is not None
+        self._thread.join()
+
+    def ready(self) -> Parser:
+        self.wait()
+        if self._error is not None:
+            raise self._error
+        assert self._parser is not None
+        return self._parser
+
+    def parse(self, text: str, expect: str | None = None) -> Any:
+        return self.ready().parse(text, expect=expect)
+
+
+# --------------------------------------------------------------------------- building
+
+
+def build_session(
+    options: ChatOptions,
+    *,
+    stdin: IO[bytes],
+    stdout: IO[str],
+    interactive: bool,
+    extra_observers: Sequence[ObserverFactory] = (),
+    clock: Callable[[], float] = time.time,
+) -> ChatSession:
+    """Everything one `curiobot chat` needs, checked before anything is shown."""
+    from curiobot.chat.persistence import (
+        EventLog,
+        KnowledgeSaver,
+        check_writable_target,
+        read_knowledge_file,
+    )
+
+    session_id = uuid.uuid4().hex[:12]
+    # Cheap checks first: a corrupt --kb must stop us before it could be overwritten.
+    memory: Memory | None = None
+    if options.kb is not None:
+        memory = read_knowledge_file(options.kb)
+        check_writable_target(options.kb, "knowledge file")
+    if options.log is not None:
+        check_writable_target(options.log, "log file")
+    _check_strategy(options.strategy)
+
+    scene = load_scene_for_chat(options)
+    kb = _knowledge_base(scene.perceived, options.knows, memory)
+    from curiobot.core.engine import Engine
+
+    engine = Engine(kb, options.strategy, seed=scene.seed, max_level=options.max_level)
+    from curiobot.nlu import load_parser
+
+    parser = BackgroundParser(load_parser)
+    robot = Robot(engine, parser)  # type: ignore[arg-type]  # a Parser once loaded
+
+    view = _scene_view(scene, options, interactive, session_id)
+    display = _display(view, options, interactive, stdout)
+    saver = KnowledgeSaver(options.kb)
+    log = EventLog(options.log, study=options.study, session_id=session_id) if options.log else None
+    context = SessionContext(options, scene, kb, session_id)
+    observers: list[Observer] = [display, saver]
+    if log is not None:
+        observers.append(log)
+    # Extra observers (a transcript recorder, ...) plug in here, after the built-in ones.
+    observers.extend(factory(context) for factory in extra_observers)
+
+    human = _human(options, scene, interactive, stdin, display, engine)
+    policy = Policy(reask=options.reask, study=options.study)
+    conversation = Conversation(robot, human, observers, policy, clock=clock)
+    display.bind(conversation)
+    return ChatSession(options, conversation, display, saver, log, session_id, parser)
+
+
+def _check_strategy(name: str) -> None:
+    from curiobot.core.strategies import get_strategy
+
+    get_strategy(name)  # raises KnowledgeError naming the known strategies
+
+
+def _knowledge_base(perceived: PerceivedScene, knows: str, memory: Memory | None) -> KnowledgeBase:
+    from curiobot.core.knowledge import KnowledgeBase
+
+    return KnowledgeBase.from_scene(perceived, knows=knows, memory=memory)
+
+
+def load_scene_for_chat(options: ChatOptions) -> LoadedScene:
+    """The scene a chat looks at, as pixels and as the robot perceives them.
+
+    A truth scene (bundled, file or generated) is rendered and perceived, so
+    the robot sees exactly what it would see in a picture; --image is perceived
+    as it is, and has no truth (no --oracle).
+    """
+    from curiobot.scenes.model import PerceivedScene, load_scene
+    from curiobot.scenes.perception import perceive, perceive_file
+    from curiobot.scenes.render import render
+
+    if options.image is not None:
+        perceived = perceive_file(options.image)  # its errors name the file
+        return LoadedScene(
+            _image_for_display(options.image), perceived, None, options.image.name, 0
+        )
+
+    truth: Any
+    if options.objects is not None:
+        from curiobot.scenes.generator import scene_for_seed
+
+        seed = 0 if options.seed is None else options.seed
+        truth = scene_for_seed(options.objects, seed)
+        source = f"generated scene ({options.objects} objects, seed {seed})"
+    else:
+        from curiobot.scenes.bundled import BUNDLED, load_bundled
+
+        name = options.scene or DEFAULT_SCENE
+        if options.scene is None or (name in BUNDLED and not Path(name).exists()):
+            truth = load_bundled(name)
+            source = f"bundled {name}"
+        else:
+            truth = load_scene(name)
+            source = Path(name).name
+            if isinstance(truth, PerceivedScene):
+                raise UsageError(
+                    f"{name} is a perceived scene; chat needs a truth scene or an --image"
+                )
+    image = render(truth)
+    perceived = perceive(image)
+    seed = truth.seed if truth.seed is not None else 0
+    return LoadedScene(image, perceived, truth, source, seed)
+
+
+def _image_for_display(path: Path) -> np.ndarray:
+    """An image file as 8-bit BGR on white, as perception sees it (alpha over white)."""
+    import cv2
+    import numpy as np
+
+    from curiobot.scenes.model import SceneError
+
+    image = cv2.imdecode(np.fromfile(str(path), dtype=np.uint8), cv2.IMREAD_UNCHANGED)
+    if image is None:
+        raise SceneError(f"{path} is not an image OpenCV can read")
+    if image.dtype == np.uint16:
+        image = (image >> 8).astype(np.uint8)
+    if image.ndim == 2:
+        return cv2.cvtColor(image, cv2.COLOR_GRAY2BGR)
+    if image.shape[2] == 4:
+        alpha = image[:, :, 3:4].astype(np.float32) / 255.0
+        over_white = image[:, :, :3].astype(np.float32) * alpha + 255.0 * (1 - alpha)
+        return np.rint(over_white).astype(np.uint8)
+    return image[:, :, :3]
+
+
+def _scene_view(
+    scene: LoadedScene, options: ChatOptions, interactive: bool, session_id: str
+) -> SceneView:
+    """Where the PNGs go: --png if given, else a private temp dir (terminal only).
+
+    A piped run writes no picture unless asked (--png, /known, /scene), so
+    scripts and tests leave nothing behind.
+    """
+    from curiobot.chat.terminal import SceneView
+
+    scratch = Path(tempfile.gettempdir()) / f"curiobot-{session_id}"
+    png = options.png
+    if png is None and (interactive or options.point):
+        png = scratch / "scene.png"
+    known = png.with_name(png.stem + "-known.png") if png is not None else scratch / "known.png"
+    view = SceneView(scene.image, scene.perceived, scene.source, png, known, options.point)
+    if png is not None:
+        from curiobot.scenes.render import write_png
+
+        png.parent.mkdir(parents=True, exist_ok=True)
+        write_png(scene.image, png)
+    return view
+
+
+def _display(view: SceneView, options: ChatOptions, interactive: bool, stdout: IO[str]) -> Display:
+    from curiobot.chat.terminal import Display
+
+    if not interactive:
+        return Display(view, plain=stdout, study=options.study, echo_replies=options.oracle)
+    from rich.console import Console
+
+    console = Console(file=stdout, highlight=False)
+    if console.color_system is not None:
+        # The drawing needs 24-bit color; rich only guesses it from $COLORTERM.
+        console = Console(file=stdout, highlight=False, color_system="truecolor")
+    return Display(view, console=console, study=options.study, echo_replies=options.oracle)
+
+
+def _human(
+    options: ChatOptions,
+    scene: LoadedScene,
+    interactive: bool,
+    stdin: IO[bytes],
+    display: Display,
+    engine: Engine,
+) -> Human:
+    from curiobot.chat import humans
+
+    if options.oracle:
+        import numpy as np
+
+        from curiobot.chat.oracle import Oracle
+
+        assert scene.truth is not None  # ChatOptions refuses --oracle with --image
+        pace = options.pace if options.pace is not None else (ORACLE_PACE if interactive else 0.0)
+        oracle = Oracle(scene.truth, np.random.default_rng(scene.seed))
+        return humans.OracleHuman(oracle, delay=pace, notice=display.notice)
+    if not interactive:
+        return humans.PipedHuman(stdin, notice=display.notice)
+    from curiobot.chat import ui_text
+
+    completer = humans.ReplyCompleter(
+        [c.name for c in ui_text.commands(study=options.study)],
+        known=lambda: sorted(engine.kb.known_labels()),
+        vocabulary=_vocabulary,
+    )
+    return humans.KeyboardHuman(completer, notice=display.notice, history=humans.history_path())
+
+
+@cache
+def _vocabulary() -> tuple[str, ...]:
+    """Color and shape words, offered by Tab after the known labels.
+
+    The parser's lexicon when it loads, else SPEC's palette and shape names, so
+    that completion never depends on the NLU's internals being importable.
+    """
+    try:
+        from curiobot.nlu.lexicon import load_lexicon
+
+        lexicon = load_lexicon()
+        words = set(lexicon.colors) | set(lexicon.shapes)
+    except (ImportError, ValueError, OSError):
+        from curiobot.scenes.palette import DEFAULT_COLORS
+        from curiobot.scenes.shapes import SHAPES
+
+        words = set(DEFAULT_COLORS) | set(SHAPES)
+    return tuple(sorted(words))

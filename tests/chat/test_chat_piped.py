@@ -1,0 +1,189 @@
+"""The chat through pipes, as a script or another program talks to it.
+
+The main test is a whole conversation on a bundled scene with the installed
+`curiobot` as a subprocess: a small driver reads each question line and
+writes the simulated human's reply. The simulated human (chat.oracle) works
+out which object the question means from the question's text and the ground
+truth only, never from the log's `target`, and phrases its answers in varied
+ways, so the robot's NLU is in the loop. Afterwards every label the robot
+learned is checked against the ground truth, object by object.
+"""
+
+from __future__ import annotations
+
+import json
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+from chat_driver import QUESTION, PipedChat, chat_env, run_curiobot
+
+from curiobot.chat.oracle import Oracle
+from curiobot.chat.session import DEFAULT_KNOWS
+from curiobot.core.bound import lower_bound
+from curiobot.core.knowledge import KnowledgeBase
+from curiobot.core.memory import Memory
+from curiobot.scenes.bundled import load_bundled
+from curiobot.scenes.perception import match_truth, perceive
+from curiobot.scenes.render import render
+
+_ESCAPE = re.compile(r"\x1b|\x9b")
+
+
+def _converse(chat: PipedChat, oracle: Oracle, limit: int) -> tuple[list[str], list[str]]:
+    """Answer every question with the oracle's words until the chat ends."""
+    questions, replies = [], []
+    while (line := chat.next_line()) is not None:
+        if line.startswith(QUESTION):
+            assert len(questions) < limit, "the chat asks more questions than it may"
+            reply = oracle.answer(line).text
+            questions.append(line)
+            replies.append(reply)
+            chat.send(reply)
+    return questions, replies
+
+
+@pytest.mark.parametrize("scene", ["scene12", "scene20"])
+def test_piped_conversation_learns_every_label_correctly(tmp_path: Path, scene: str) -> None:
+    truth = load_bundled(scene)
+    oracle = Oracle(truth, np.random.default_rng(11))
+    kb_path, log_path = tmp_path / "kb.json", tmp_path / "log.jsonl"
+    args = ["chat", "--scene", scene, "--kb", str(kb_path), "--log", str(log_path)]
+    chat = PipedChat(args, tmp_path, chat_env(tmp_path / "state"))
+    questions, replies = _converse(chat, oracle, limit=10 * len(truth.objects))
+    code, err = chat.finish()
+    out = chat.lines
+
+    assert code == 0, err
+    assert err == ""
+    # Piped output: plain lines, no escape codes, no drawing, one line per utterance.
+    assert not any(_ESCAPE.search(line) for line in out)
+    assert not any("▀" in line for line in out)
+    assert any(line.startswith("I know every label in this scene now.") for line in out)
+    assert out[-1] == f"What I know is saved in {kb_path}."
+    assert "Knowledge: 100%" in out
+    # The questions: all in the grammar, none ambiguous to the human, and varied replies.
+    readings = [oracle.read(q) for q in questions]
+    assert all(r.x == 1 for r in readings), [
+        q for q, r in zip(questions, readings, strict=True) if r.x != 1
+    ]
+    assert len(set(replies)) > len(replies) // 2
+    assert len({r.split()[0].lower() for r in replies}) >= 3  # not one template
+    # The log has one row per question, in order, all answered.
+    rows = [json.loads(line) for line in log_path.read_text().splitlines()]
+    assert [r["question"] for r in rows] == questions
+    assert {r["outcome"] for r in rows} == {"answered"}
+    assert rows[-1]["knowledge"] == 100.0
+    assert all(r["latency"] is not None and r["latency"] >= 0 for r in rows)
+
+    # Every label the robot now holds equals the ground truth, object by object:
+    # rebuild its knowledge of the scene from the saved file alone.
+    perceived = perceive(render(truth))
+    kb = KnowledgeBase.from_scene(
+        perceived, knows="", memory=Memory.from_json(json.loads(kb_path.read_text()))
+    )
+    to_truth = match_truth(perceived, truth)
+    assert kb.complete
+    # No run can beat SPEC's lower bound, and the chat's questions are near it.
+    start = KnowledgeBase.from_scene(perceived, knows=DEFAULT_KNOWS)
+    assert lower_bound(start) <= len(questions) <= 2 * lower_bound(start)
+    for o in perceived.objects:
+        t = truth.object(to_truth[o.id])
+        assert kb.feature_label(o.id, "color") == t.color
+        assert kb.feature_label(o.id, "shape") == t.shape
+        assert kb.label_of(o.id) == f"{t.color} {t.shape}"
+
+
+def test_piped_replies_the_robot_cannot_use_get_help_and_the_question_stands(
+    tmp_path: Path,
+) -> None:
+    truth = load_bundled("scene12")
+    oracle = Oracle(truth, np.random.default_rng(3))
+    chat = PipedChat(["chat"], tmp_path, chat_env(tmp_path / "state"))
+    first = chat.question()
+    chat.send("")
+    assert chat.next_line() == "Please type an answer, or /help."
+    chat.send(b"\xff\xfe\xfa")  # invalid UTF-8: read as replacement characters
+    hint = chat.next_line()
+    assert hint is not None and hint.startswith("Sorry, I didn't catch")
+    chat.send("x" * (1 << 20))  # a 1 MB line is refused before it reaches the parser
+    notice = chat.next_line()
+    assert notice is not None and "too long" in notice
+    # The question still stands: a real answer is taken.
+    chat.send(oracle.answer(first).text)
+    learned = chat.next_line()
+    assert learned is not None and learned.startswith("Learned: ")
+
+    second = chat.question()
+    for bad in ("hello there", "\x1b[31m\x07\x01"):
+        chat.send(bad)
+        hint = chat.next_line()
+        assert hint is not None and hint.startswith(("Sorry", "Please")), hint
+    # The third reply it cannot use makes it move on to another question.
+    chat.send("asdfgh jkl")
+    chat.until(lambda s: s == "Let's try another question.")
+    assert chat.question() != second
+    chat.close_input()
+    code, err = chat.finish()
+    assert code == 0 and err == ""
+
+
+def test_dont_know_and_which_one_are_failed_questions(tmp_path: Path) -> None:
+    log = tmp_path / "log.jsonl"
+    chat = PipedChat(["chat", "--log", str(log)], tmp_path, chat_env(tmp_path / "state"))
+    first = chat.question()
+    chat.send("no idea")
+    second = chat.question()
+    assert second != first  # not asked again until the knowledge changes
+    chat.send("which one?")
+    chat.until(lambda s: s == "Let me put that another way.")
+    third = chat.question()
+    chat.close_input()
+    code, _ = chat.finish()
+    assert code == 0
+    rows = [json.loads(line) for line in log.read_text().splitlines()]
+    assert [r["outcome"] for r in rows] == ["dont_know", "ambiguous", "quit"]
+    assert rows[2]["reask"] is True and rows[2]["target"] == rows[1]["target"]
+    assert rows[2]["question"] == third and rows[2]["matches"] <= rows[1]["matches"]
+
+
+def test_commands_in_piped_mode(tmp_path: Path) -> None:
+    kb = tmp_path / "saved.json"
+    stdin = "\n".join(["/help", "/why", "/known", "/scene", "/save " + str(kb), "/bogus", "/quit"])
+    result = run_curiobot(["chat"], tmp_path, chat_env(tmp_path / "state"), stdin.encode())
+    assert result.returncode == 0, result.stderr
+    out = result.stdout
+    assert "/forget LABEL" in out and "/why" in out  # help lists the commands
+    assert "beta=" in out and "delta=" in out  # /why
+    assert "pink (color)" in out  # /known
+    assert f"Saved what I know to {kb}." in out and kb.exists()
+    assert "Unknown command /bogus" in out
+    assert "Labeled picture: " in out
+    picture = Path(out.split("Labeled picture: ")[1].splitlines()[0])
+    assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_study_mode_hides_scores(tmp_path: Path) -> None:
+    log = tmp_path / "study.jsonl"
+    stdin = b"/help\n/why\nno idea\n"
+    args = ["chat", "--study", "--log", str(log)]
+    result = run_curiobot(args, tmp_path, chat_env(tmp_path / "state"), stdin)
+    assert result.returncode == 0, result.stderr
+    assert "/why" not in result.stdout.split("Commands:")[1].split("Answer a question")[0]
+    assert "beta" not in result.stdout
+    rows = [json.loads(line) for line in log.read_text().splitlines()]
+    assert len({r["session"] for r in rows}) == 1
+    assert all(not {"beta", "gamma", "alpha", "delta"} & r.keys() for r in rows)
+
+
+def test_oracle_demo_answers_visibly(tmp_path: Path) -> None:
+    result = run_curiobot(
+        ["chat", "--oracle", "--scene", "scene12"], tmp_path, chat_env(tmp_path / "state")
+    )
+    assert result.returncode == 0, result.stderr
+    lines = result.stdout.splitlines()
+    asked = [i for i, line in enumerate(lines) if line.startswith(QUESTION)]
+    assert asked and all(lines[i + 1].startswith("> ") for i in asked)
+    assert lines[-1].startswith("I know every label in this scene now.")
+    assert len(asked) >= 5

@@ -1,0 +1,134 @@
+"""A chat session built in-process (build_session) with piped input: the loop's
+commands as a piped user sees them, and the options that shape a session."""
+
+from __future__ import annotations
+
+import io
+import json
+import re
+import tempfile
+from pathlib import Path
+
+import pytest
+
+from curiobot.chat.conversation import QuestionRecord, QuietObserver
+from curiobot.chat.session import ChatOptions, SessionContext, build_session
+
+
+@pytest.fixture(autouse=True)
+def _temp_in_tmp_path(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    """Pictures a session writes to its scratch folder stay in the test's folder."""
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+
+
+def _run(
+    replies: list[str], tmp_path: Path, **options: object
+) -> tuple[list[str], object, list[QuestionRecord]]:
+    """Run a plain session on the given replies; its output lines, summary and records."""
+    records: list[QuestionRecord] = []
+
+    class Collector(QuietObserver):
+        def on_record(self, record: QuestionRecord) -> None:
+            records.append(record)
+
+    def factory(context: SessionContext) -> Collector:
+        assert context.kb.m == len(context.scene.perceived.objects)
+        return Collector()
+
+    stdin = io.BufferedReader(io.BytesIO("".join(r + "\n" for r in replies).encode()))
+    stdout = io.StringIO()
+    session = build_session(
+        ChatOptions(**options),  # type: ignore[arg-type]
+        stdin=stdin,
+        stdout=stdout,
+        interactive=False,
+        extra_observers=[factory],
+    )
+    summary = session.run()
+    return stdout.getvalue().splitlines(), summary, records
+
+
+def test_loop_commands_in_a_session(tmp_path: Path) -> None:
+    lines, summary, records = _run(
+        ["/undo", "/forget", "/forget mauve", "/skip", "/forget pink", "/quit"], tmp_path
+    )
+    assert "There is nothing to undo." in lines
+    assert "Usage: /forget LABEL, for example /forget red." in lines
+    assert any("mauve" in line and "nothing to forget" in line for line in lines)
+    assert "Skipped." in lines
+    assert any(line.startswith('Forgot "pink"') for line in lines)
+    # The extra observer saw every question posed, with its outcome.
+    assert [r.outcome for r in records] == ["skipped", "withdrawn", "quit"]
+    assert summary.questions == 3  # type: ignore[attr-defined]
+    # After /forget pink the knowledge dropped, and the display said so.
+    knowledge = [line for line in lines if line.startswith("Knowledge: ")]
+    assert len(knowledge) == 1
+
+
+def test_knows_empty_means_only_white_and_black(tmp_path: Path) -> None:
+    lines, _, _ = _run([], tmp_path, knows="")
+    assert lines[0] == "I only know white and black so far."
+
+
+def test_max_level_1_asks_only_level_1_questions(tmp_path: Path) -> None:
+    # Failing every question walks down the ranking, into higher levels by default.
+    _, _, default = _run(["no idea"] * 8, tmp_path)
+    _, _, capped = _run(["no idea"] * 8, tmp_path, max_level=1)
+    assert any(r.selection.query.level > 1 for r in default)
+    assert capped and all(r.selection.query.level == 1 for r in capped)
+
+
+def test_no_reask_moves_on_after_which_one(tmp_path: Path) -> None:
+    _, _, reasked = _run(["which one?", "/quit"], tmp_path)
+    _, _, moved_on = _run(["which one?", "/quit"], tmp_path, reask=False)
+    assert reasked[1].reask is True
+    assert moved_on[1].reask is False
+
+
+def test_study_mode_log_rows(tmp_path: Path) -> None:
+    log = tmp_path / "log.jsonl"
+    lines, _, _ = _run(["/why", "no idea", "/quit"], tmp_path, study=True, log=log)
+    assert "Scores are not shown in this session." in lines
+    session_line = next(line for line in lines if line.startswith("Session: "))
+    rows = [json.loads(line) for line in log.read_text().splitlines()]
+    assert {r["session"] for r in rows} == {session_line.removeprefix("Session: ")}
+    assert all("delta" not in r for r in rows)
+
+
+def test_options_are_checked(tmp_path: Path) -> None:
+    from curiobot.chat.errors import UsageError
+
+    with pytest.raises(UsageError, match="--pace"):
+        ChatOptions(pace=-1.0)
+    with pytest.raises(UsageError, match="choose one of"):
+        ChatOptions(scene="scene12", image=tmp_path / "x.png")
+
+
+def test_rich_display_draws_bars_and_tables(tmp_path: Path) -> None:
+    from rich.console import Console
+
+    from curiobot.chat.conversation import RobotLine
+    from curiobot.chat.terminal import Display
+
+    stdin = io.BufferedReader(io.BytesIO(b""))
+    session = build_session(ChatOptions(), stdin=stdin, stdout=io.StringIO(), interactive=False)
+    conversation = session.conversation
+    conversation.last_selection = conversation.engine.ask()
+    out = io.StringIO()
+    console = Console(file=out, width=120, height=40, color_system="truecolor", force_terminal=True)
+    display = Display(session.display.view, console=console)
+    display.bind(conversation)
+    display.start()
+    display.on_line(RobotLine("known", "I already know pink star."))
+    for command in ("help", "known", "why", "scene"):
+        assert display.on_command(conversation, command, "")
+    assert not display.on_command(conversation, "skip", "")  # the loop's, not the display's
+    raw = out.getvalue()
+    text = re.sub(r"\x1b\[[0-9;]*m", "", raw)
+    assert text.count("▀") > 2 * 120 * 10  # drawn twice (start and /scene), at full width
+    assert "\x1b[38;2;" in raw  # truecolor
+    assert "━" in text and "31%" in text  # the knowledge bar
+    assert "┃ label" in text and "names a" in text  # /known table
+    assert "beta" in text and "gamma" in text and "delta" in text  # /why table
+    assert "/forget LABEL" in text  # /help
+    assert (session.display.view.known_png).exists()
