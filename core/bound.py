@@ -26,8 +26,6 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from scipy import sparse
-from scipy.sparse.csgraph import maximum_bipartite_matching
 
 from curiobot.core.knowledge import KnowledgeBase
 
@@ -51,6 +49,10 @@ def lower_bound(kb: KnowledgeBase) -> int:
     both = us & ~lab[0] & ~lab[1]
     if not both.any():
         return vertices
+    # Deferred: scipy.sparse costs a quarter second, and the chat starts without it.
+    from scipy import sparse
+    from scipy.sparse.csgraph import maximum_bipartite_matching
+
     left = np.searchsorted(unknown[0], kb.instances[0][both])
     right = np.searchsorted(unknown[1], kb.instances[1][both])
     graph = sparse.csr_matrix(
