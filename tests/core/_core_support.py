@@ -16,6 +16,7 @@ from dataclasses import dataclass
 from curiobot.core.answer import Answer
 from curiobot.core.features import FeatureType
 from curiobot.scenes.model import PerceivedObject, PerceivedScene
+from curiobot.scenes.shapes import SHAPES as SHAPES_IN_SPEC_ORDER
 
 COLORS: dict[str, tuple[float, float, float]] = {
     "white": (100.0, 0.0, 0.0),
@@ -30,23 +31,7 @@ COLORS: dict[str, tuple[float, float, float]] = {
     "yellow": (97.0, -21.0, 94.0),
     "purple": (30.0, 58.0, -36.0),
 }
-SHAPE_NAMES = (
-    "arrow",
-    "circle",
-    "cross",
-    "heart",
-    "hexagon",
-    "moon",
-    "octagon",
-    "oval",
-    "parallelogram",
-    "pentagon",
-    "rectangle",
-    "square",
-    "star",
-    "trapezoid",
-    "triangle",
-)
+SHAPE_NAMES = SHAPES_IN_SPEC_ORDER
 SHAPES: dict[str, tuple[float, ...]] = {
     name: tuple(1.0 if j == i else 0.0 for j in range(len(SHAPE_NAMES)))
     for i, name in enumerate(SHAPE_NAMES)
