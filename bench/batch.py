@@ -1,0 +1,75 @@
+"""Benchmark: the paper's full batch experiment, and how its time grows with the scenes.
+
+The full experiment is 3 sizes (12, 20, 30 objects) x 100 random scenes x the
+paper's 4 strategies = 1,200 conversations, every scene perceived from its
+pixels and every reply parsed by the NLU, run as a user runs it:
+`curiobot batch --scenes K --objects 12,20,30 --jobs 2` in a fresh process
+(start-up, result files and plots included). Target: 60 s or less for
+K = 100 on a 2-core machine.
+
+    python bench/batch.py                 # K = 25, 50, 100; one run each
+    python bench/batch.py --repeat 3      # the median of three runs per K
+    python bench/batch.py --scenes 100 --jobs 1
+
+Prints, per K: the median wall time of the command, the batch's own time
+(timings.json: runs only), milliseconds per conversation, and the time
+relative to the smallest K (linear growth doubles with the scenes).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+
+def one_run(scenes: int, jobs: int, structured: bool, out: Path) -> tuple[float, float]:
+    """(wall seconds of the whole command, the batch's own wall seconds)."""
+    cmd = [sys.executable, "-m", "curiobot.chat", "batch", "--scenes", str(scenes)]
+    cmd += ["--objects", "12,20,30", "--seed", "0", "--jobs", str(jobs), "--out", str(out)]
+    cmd += ["--quiet"] + (["--structured"] if structured else [])
+    started = time.perf_counter()
+    subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
+    wall = time.perf_counter() - started
+    timings = json.loads((out / "timings.json").read_text())
+    return wall, float(timings["wall_seconds"])
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--scenes", default="25,50,100", help="scenes per size, comma-separated")
+    parser.add_argument("--jobs", type=int, default=2)
+    parser.add_argument("--repeat", type=int, default=1, help="runs per point (median)")
+    parser.add_argument("--structured", action="store_true", help="bypass the NLU")
+    args = parser.parse_args()
+    sizes = [int(k) for k in args.scenes.split(",")]
+    mode = "structured" if args.structured else "NLU in the loop"
+    print(f"curiobot batch: 3 sizes x K scenes x 4 strategies, --jobs {args.jobs}, {mode}")
+    print(f"{'K':>5} {'runs':>6} {'wall s':>8} {'batch s':>8} {'ms/run':>7} {'x first':>8}")
+    first: float | None = None
+    with tempfile.TemporaryDirectory() as tmp:
+        for k in sizes:
+            samples = [
+                one_run(k, args.jobs, args.structured, Path(tmp) / f"k{k}_{r}")
+                for r in range(args.repeat)
+            ]
+            wall = statistics.median(s[0] for s in samples)
+            batch = statistics.median(s[1] for s in samples)
+            runs = 3 * k * 4
+            first = first or wall
+            print(
+                f"{k:>5} {runs:>6} {wall:>8.1f} {batch:>8.1f} {1000 * batch / runs:>7.1f} "
+                f"{wall / first:>8.2f}"
+            )
+    if 100 in sizes:
+        print("full paper experiment (K = 100): see the K = 100 row; target <= 60 s")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

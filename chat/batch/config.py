@@ -1,0 +1,84 @@
+"""What a batch runs: its settings, and the list of scenes to run them on.
+
+A `BatchConfig` is everything that shapes the results; how the work is spread
+(processes) and where files go are not part of it, so that results.json
+(which records the config) is the same for any --jobs and any --out.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+from typing import Any
+
+#: The paper's four strategies (Sec. 4.2): the default of `curiobot batch`.
+PAPER_STRATEGIES: tuple[str, ...] = ("proposed", "infogain", "unambiguity", "random")
+#: Strategies of our own (core/ours.py), added by `--strategies all`.
+OUR_STRATEGIES: tuple[str, ...] = ("cover",)
+
+#: The paper's initial knowledge for its worked examples (Sec. 4.2), used for the
+#: bundled scenes unless --initial or --knows says otherwise.
+PAPER_KNOWS = "pink star, green arrow, blue heart, yellow cross"
+
+#: The default size of the random initial subset (Sec. 4.2: "a subset of each scene's objects").
+DEFAULT_INITIAL = 4
+
+#: Bundled scenes by size (the paper's Fig. 3 / Fig. 6 scenes).
+BUNDLED_SCENES: tuple[str, ...] = ("scene12", "scene20", "scene30")
+
+
+@dataclass(frozen=True, slots=True)
+class SceneTask:
+    """One scene of a batch; every strategy runs on it.
+
+    `scene` is "random" for a generated scene (`scene_for_seed(objects, seed)`)
+    or a bundled scene's name, whose `seed` then seeds only the initial subset,
+    the oracle and the tie-breaks.
+    """
+
+    scene: str
+    objects: int
+    seed: int
+
+
+@dataclass(frozen=True, slots=True)
+class BatchConfig:
+    """Everything that decides a batch's results (never where or how fast it runs).
+
+    `initial` is the number of scene objects the robot knows at the start
+    (drawn from the scene seed) and is used when `knows` is None; `knows` is
+    the chat's string form ("pink star, green arrow, ...", "" for nothing).
+    """
+
+    strategies: tuple[str, ...] = PAPER_STRATEGIES
+    initial: int = DEFAULT_INITIAL
+    knows: str | None = None
+    structured: bool = False
+    noise: float = 0.0
+    dont_know: float = 0.0
+    guess_ambiguous: bool = False
+    reask: bool = False
+    max_level: int = 3
+    verify: bool = False
+
+    def to_json(self) -> dict[str, Any]:
+        doc = asdict(self)
+        doc["strategies"] = list(self.strategies)
+        return doc
+
+
+def random_tasks(sizes: Sequence[int], scenes: int, seed: int) -> list[SceneTask]:
+    """SPEC: scene seeds S, S+1, ..., S+K-1 for every size."""
+    return [SceneTask("random", m, seed + k) for m in sizes for k in range(scenes)]
+
+
+def bundled_tasks(seed: int, sizes: Sequence[int] | None = None) -> list[SceneTask]:
+    """The three bundled scenes (optionally only those of the given sizes), with seed S."""
+    from curiobot.scenes.bundled import load_bundled
+
+    tasks = []
+    for name in BUNDLED_SCENES:
+        m = len(load_bundled(name).objects)
+        if sizes is None or m in sizes:
+            tasks.append(SceneTask(name, m, seed))
+    return tasks

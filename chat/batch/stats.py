@@ -1,0 +1,210 @@
+"""Aggregate figures over runs, and paired tests between strategies.
+
+Every figure here is a function of the runs alone (never of timings), so the
+table, the CSV and docs/results.md can be rebuilt from results.json.
+
+Area under the knowledge curve (`auc`): the mean knowledge % over questions
+0..H, with H = 2 x the run's lower bound (at least 1) and the curve held at its
+last value once the run has ended. H depends only on the scene and the initial
+knowledge, never on the strategy or on the rest of the batch, so AUCs of
+different strategies on the same scene compare directly. A strategy that
+learns fast in the intermediate stages (the paper's Fig. 4 claim) has the
+higher AUC even when two strategies end at the same total.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable, Sequence
+from dataclasses import dataclass
+from itertools import combinations
+
+import numpy as np
+
+from curiobot.chat.batch.results import RunResult
+
+#: H = AUC_HORIZON_FACTOR x lower bound (see the module docstring).
+AUC_HORIZON_FACTOR = 2
+
+
+def padded_curve(curve: Sequence[float], length: int) -> np.ndarray:
+    """The curve over questions 0..length-1, held at its last value after it ends."""
+    values = np.asarray(curve, dtype=float)
+    if len(values) == 0:
+        return np.zeros(length)
+    if len(values) >= length:
+        return values[:length]
+    return np.concatenate([values, np.full(length - len(values), values[-1])])
+
+
+def auc_horizon(run: RunResult) -> int:
+    return max(1, AUC_HORIZON_FACTOR * run.lower_bound)
+
+
+def auc(run: RunResult) -> float:
+    """Mean knowledge % over questions 0..H (see the module docstring)."""
+    return float(padded_curve(run.curve, auc_horizon(run) + 1).mean())
+
+
+@dataclass(frozen=True, slots=True)
+class GroupStats:
+    """The table row for one strategy on one scene size."""
+
+    strategy: str
+    objects: int
+    runs: int
+    mean: float
+    std: float
+    median: float
+    ambiguous_mean: float
+    ambiguous_total: int
+    complete_pct: float
+    bound_mean: float
+    ratio_mean: float | None
+    at_bound_pct: float
+    auc_mean: float
+    wrong_labels_total: int
+
+    @property
+    def key(self) -> tuple[str, int]:
+        return (self.strategy, self.objects)
+
+
+def group_stats(runs: Sequence[RunResult]) -> GroupStats:
+    """Figures for runs of one strategy and one size (std is the sample std, ddof=1)."""
+    if not runs:
+        raise ValueError("group_stats needs at least one run")
+    q = np.array([r.questions for r in runs], dtype=float)
+    ratios = [r.ratio for r in runs if r.ratio is not None]
+    at_bound = [r.questions == r.lower_bound for r in runs if r.complete]
+    return GroupStats(
+        strategy=runs[0].strategy,
+        objects=runs[0].objects,
+        runs=len(runs),
+        mean=float(q.mean()),
+        std=float(q.std(ddof=1)) if len(q) > 1 else 0.0,
+        median=float(np.median(q)),
+        ambiguous_mean=float(np.mean([r.ambiguous for r in runs])),
+        ambiguous_total=sum(r.ambiguous for r in runs),
+        complete_pct=100.0 * sum(r.complete for r in runs) / len(runs),
+        bound_mean=float(np.mean([r.lower_bound for r in runs])),
+        ratio_mean=float(np.mean(ratios)) if ratios else None,
+        at_bound_pct=100.0 * sum(at_bound) / len(runs),
+        auc_mean=float(np.mean([auc(r) for r in runs])),
+        wrong_labels_total=sum(r.wrong_labels for r in runs),
+    )
+
+
+def by_group(
+    runs: Iterable[RunResult], strategies: Sequence[str]
+) -> dict[tuple[str, int], list[RunResult]]:
+    """Runs grouped by (strategy, objects), strategies in the order asked, sizes ascending."""
+    groups: dict[tuple[str, int], list[RunResult]] = {}
+    for r in runs:
+        groups.setdefault((r.strategy, r.objects), []).append(r)
+    order = {name: i for i, name in enumerate(strategies)}
+    return dict(sorted(groups.items(), key=lambda kv: (kv[0][1], order.get(kv[0][0], 99))))
+
+
+def summarize(runs: Iterable[RunResult], strategies: Sequence[str]) -> list[GroupStats]:
+    return [group_stats(g) for g in by_group(runs, strategies).values()]
+
+
+@dataclass(frozen=True, slots=True)
+class PairedTest:
+    """Wilcoxon signed-rank test of questions between two strategies on the same scenes.
+
+    `p_value` is two-sided; None when there are too few pairs to test, and 1.0
+    when every pair is equal (no difference to detect). `mean_diff` is
+    mean(a - b): negative means `a` asks fewer questions.
+    """
+
+    a: str
+    b: str
+    objects: int | None
+    pairs: int
+    mean_diff: float
+    a_fewer: int
+    b_fewer: int
+    p_value: float | None
+
+    @property
+    def significant(self) -> bool:
+        return self.p_value is not None and self.p_value < 0.05
+
+
+def paired_questions(
+    runs: Iterable[RunResult], a: str, b: str, objects: int | None = None
+) -> tuple[np.ndarray, np.ndarray]:
+    """Questions of a and b on the scenes both ran (matched by size, scene and seed)."""
+    qa: dict[tuple[int, str, int], int] = {}
+    qb: dict[tuple[int, str, int], int] = {}
+    for r in runs:
+        if objects is not None and r.objects != objects:
+            continue
+        key = (r.objects, r.scene, r.scene_seed)
+        if r.strategy == a:
+            qa[key] = r.questions
+        elif r.strategy == b:
+            qb[key] = r.questions
+    keys = sorted(qa.keys() & qb.keys())
+    return (
+        np.array([qa[k] for k in keys], dtype=float),
+        np.array([qb[k] for k in keys], dtype=float),
+    )
+
+
+def paired_test(
+    runs: Sequence[RunResult], a: str, b: str, objects: int | None = None
+) -> PairedTest:
+    xa, xb = paired_questions(runs, a, b, objects)
+    diff = xa - xb
+    n = len(diff)
+    p: float | None
+    if n == 0:
+        p = None
+    elif not np.any(diff):
+        p = 1.0
+    elif np.count_nonzero(diff) < 2:
+        p = None  # one differing pair says nothing either way
+    else:
+        from scipy.stats import wilcoxon  # deferred: scipy.stats is slow to import
+
+        p = float(wilcoxon(xa, xb, zero_method="wilcox").pvalue)
+        if math.isnan(p):
+            p = None
+    return PairedTest(
+        a=a,
+        b=b,
+        objects=objects,
+        pairs=n,
+        mean_diff=float(diff.mean()) if n else 0.0,
+        a_fewer=int(np.sum(diff < 0)),
+        b_fewer=int(np.sum(diff > 0)),
+        p_value=p,
+    )
+
+
+def paired_tests(
+    runs: Sequence[RunResult], strategies: Sequence[str], *, per_size: bool = True
+) -> list[PairedTest]:
+    """Every pair of strategies, pooled over sizes and, when asked, for each size."""
+    sizes = sorted({r.objects for r in runs})
+    present = [s for s in strategies if any(r.strategy == s for r in runs)]
+    out: list[PairedTest] = []
+    for a, b in combinations(present, 2):
+        out.append(paired_test(runs, a, b))
+        if per_size and len(sizes) > 1:
+            out.extend(paired_test(runs, a, b, m) for m in sizes)
+    return out
+
+
+def mean_curve(
+    runs: Sequence[RunResult], length: int | None = None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Mean knowledge curve over runs and its 25th-75th percentile band (Fig. 4)."""
+    if not runs:
+        raise ValueError("mean_curve needs at least one run")
+    n = length if length is not None else max(len(r.curve) for r in runs)
+    stack = np.stack([padded_curve(r.curve, n) for r in runs])
+    return stack.mean(axis=0), np.percentile(stack, 25, axis=0), np.percentile(stack, 75, axis=0)

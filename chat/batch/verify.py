@@ -1,0 +1,381 @@
+"""Confirmation by repeated evidence: how the robot ends with correct labels under noise.
+
+With `--noise P` the simulated human gives a wrong label with probability P,
+and with `--guess-ambiguous` it may answer about another object than the one
+meant. One answer is then not proof. The policy (`VerifyingEngine`):
+
+- every label learned from an answer is *provisional*; labels known at the
+  start are trusted;
+- a provisional label is confirmed when at least two answers name it and it
+  leads every other label by two votes (two agreeing answers, or three to
+  one after a disagreement). Right after
+  the answer that taught it, the robot asks about it again with an
+  unambiguous question (x = 1) built for that instance alone: the feature
+  question "What is the color of ...?" about one of its objects (an object
+  question when both of the object's labels are provisional, which checks
+  both at once), phrased with a context not used before for it;
+- when answers disagree, more are asked until one label is confirmed; if it
+  is not the label held, the instance is relabeled. Every answer that names a
+  provisional instance counts as a vote, whichever question it answered;
+- a question the robot thought unambiguous (x = 1) that the human could not
+  place ("I don't see that", "which one?") shows a wrong label in its
+  context: each learned label it names loses a vote and is checked again;
+- an instance with no unambiguous question left, or still unconfirmed after
+  MAX_ASKS verification questions, takes the label most answers gave (its
+  current one on a tie), and counts in `unverified`.
+
+Every verification question is posed through the same conversation loop and
+counts as a question posed (and towards the 10 x m cap). The wrapper is an
+engine to the loop: it answers to the same calls (`ask`, `tell`, `fail`,
+`questions`, `stop_reason`, `kb`) and hands everything else to the real engine.
+
+Workarounds until core offers them (see /work/notes/F_requests.md): the
+verification question comes from a shadow knowledge base without the
+instance's label (so that core phrases and counts it), and a relabel is a
+`forget` followed by re-applying the forgotten label where it was right.
+"""
+
+from __future__ import annotations
+
+from collections import Counter, deque
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    from curiobot.core.answer import Answer
+    from curiobot.core.engine import Engine
+    from curiobot.core.knowledge import KnowledgeBase, Update
+    from curiobot.core.queries import Query
+    from curiobot.core.strategies import Selection
+
+#: Votes a label needs to be confirmed (and it must lead every other label).
+CONFIRMATIONS = 2
+#: ... and lead the runner-up by this many votes (2: a 1-1 split needs two more agreeing).
+LEAD = 2
+#: Verification questions at most per instance before its label is left as it is.
+MAX_ASKS = 6
+#: Outcomes of a question the robot thought unambiguous that show a wrong label:
+#: the human found no such object ("unusable": no reply could be used) or several.
+DOUBTING = frozenset({"unusable", "ambiguous"})
+
+Instance = tuple[int, int]  # (feature index, instance code)
+
+
+@dataclass
+class _Pending:
+    selection: Selection
+    instances: tuple[Instance, ...]
+
+
+@dataclass
+class VerifyingEngine:
+    """An engine that confirms every learned label by a second, agreeing answer."""
+
+    engine: Engine
+    max_level: int = 3
+    votes: dict[Instance, Counter[str]] = field(default_factory=dict, init=False)
+    asked: Counter[Instance] = field(default_factory=Counter, init=False)
+    used: dict[Instance, set[str]] = field(default_factory=dict, init=False)
+    queue: deque[Instance] = field(default_factory=deque, init=False)
+    #: Verification questions posed.
+    posed: int = 0
+    #: Instances relabeled after their votes disagreed with the held label.
+    relabeled: int = 0
+    #: Instances left with an unconfirmed label (no question left, or no majority).
+    unverified: int = 0
+    _pending: _Pending | None = field(default=None, init=False)
+    _stop: str | None = field(default=None, init=False)
+
+    # ---- the engine interface the conversation uses
+
+    @property
+    def kb(self) -> KnowledgeBase:
+        return self.engine.kb
+
+    @property
+    def questions(self) -> int:
+        return self.engine.questions + self.posed
+
+    @property
+    def stop_reason(self) -> str | None:
+        return self._stop or self.engine.stop_reason
+
+    @property
+    def strategy_name(self) -> str:
+        return self.engine.strategy_name
+
+    def __getattr__(self, name: str) -> Any:
+        # can_undo, undo, forget, pending, ...: the real engine's. (Only called for
+        # names the wrapper lacks; "engine" itself must not recurse before __init__.)
+        if name == "engine":
+            raise AttributeError(name)
+        return getattr(self.engine, name)
+
+    def ask(self, *, target: int | None = None) -> Selection | None:
+        if self._pending is not None:
+            self.fail("skipped")
+        if self.questions >= self.engine.max_questions:
+            self._stop = "max_questions"
+            return None
+        if target is not None:
+            # A re-ask after "which one?" comes first: the loop announces it as one.
+            return self.engine.ask(target=target)
+        while self.queue:
+            inst = self.queue[0]
+            if self._resolved(inst):
+                self.queue.popleft()
+                continue
+            if self.asked[inst] >= MAX_ASKS:
+                self.queue.popleft()
+                self._settle(inst)
+                continue
+            selection = self._verification(inst)
+            if selection is None:
+                self.queue.popleft()
+                self._settle(inst)
+                continue
+            self.posed += 1
+            return selection
+        self._stop = None
+        return self.engine.ask(target=target)
+
+    def tell(self, answer: Answer, *, target: int | None = None) -> Update:
+        if self._pending is None:
+            obj = target if target is not None else self._engine_target()
+            update = self.engine.tell(answer, target=target)
+            if obj is not None:
+                self._count_votes(obj, answer, learned=update.learned)
+            return update
+        pending, self._pending = self._pending, None
+        obj = pending.selection.query.target
+        before = self.kb.percent
+        changed = self._count_votes(obj, answer, learned=())
+        from curiobot.core.knowledge import Update
+
+        return Update(
+            target=obj,
+            learned=tuple(changed),
+            object_label=None,
+            propagated=0,
+            conflicts=(),
+            before=before,
+            after=self.kb.percent,
+        )
+
+    def fail(self, outcome: str) -> None:
+        if self._pending is None:
+            selection = self.engine.pending
+            self.engine.fail(outcome)
+        else:
+            selection = self._pending.selection
+            self._pending = None  # the instance stays queued and gets another question
+        if selection is not None and outcome in DOUBTING and selection.query.matches == 1:
+            self._doubt(selection.query)
+
+    # ---- votes
+
+    def _engine_target(self) -> int | None:
+        pending = self.engine.pending
+        return None if pending is None else pending.query.target
+
+    def _count_votes(
+        self, obj: int, answer: Answer, *, learned: tuple[tuple[str, str], ...]
+    ) -> list[tuple[str, str]]:
+        """Record the answer's labels as votes for the target's instances; relabel on a majority."""
+        kb = self.kb
+        j = kb.index_of(obj)
+        fresh = {name for name, _ in learned}
+        changed: list[tuple[str, str]] = []
+        for i, f in enumerate(kb.features):
+            given = answer.get(f.name)
+            if given is None:
+                continue
+            inst = (i, int(kb.instances[i, j]))
+            if f.name in fresh:
+                self.votes[inst] = Counter({given: 1})
+                self.queue.append(inst)
+                continue
+            if inst not in self.votes:
+                continue  # trusted (initial) knowledge: nothing to confirm
+            self.votes[inst][given] += 1
+            winner = self._winner(inst)
+            held = kb.instance_label(i, inst[1])
+            if winner is not None and winner != held:
+                self._relabel(inst, winner)
+                self.relabeled += 1
+                changed.append((f.name, winner))
+        return changed
+
+    def _winner(self, inst: Instance) -> str | None:
+        ranked = self.votes[inst].most_common(2)
+        top, count = ranked[0]
+        second = ranked[1][1] if len(ranked) > 1 else 0
+        if count < CONFIRMATIONS or count - second < LEAD:
+            return None
+        return top
+
+    def _resolved(self, inst: Instance) -> bool:
+        winner = self._winner(inst)
+        return winner is not None and winner == self.kb.instance_label(*inst)
+
+    def _settle(self, inst: Instance) -> None:
+        """No more questions for this instance: go with the plurality, if there is one."""
+        if self._resolved(inst):
+            return
+        self.unverified += 1
+        ranked = self.votes[inst].most_common(2)
+        top, count = ranked[0]
+        if len(ranked) > 1 and ranked[1][1] == count:
+            return  # a tie: keep the label held
+        if top != self.kb.instance_label(*inst):
+            self._relabel(inst, top)
+            self.relabeled += 1
+
+    def _relabel(self, inst: Instance, label: str) -> None:
+        """Give one instance a new label (workaround: forget, then restore the others)."""
+        from curiobot.core.answer import Answer
+
+        kb = self.kb
+        i, k = inst
+        name = kb.features[i].name
+        old = kb.instance_label(i, k)
+        keep: list[int] = []
+        if old is not None:
+            keep = [
+                other
+                for other, lab in enumerate(kb.instance_labels(i))
+                if lab == old and other != k
+            ]
+            kb.forget(old)
+        for other in keep:
+            j = int(np.flatnonzero(kb.instances[i] == other)[0])
+            kb.apply(kb.ids[j], Answer.of(**{name: old}))
+        j = int(np.flatnonzero(kb.instances[i] == k)[0])
+        kb.apply(kb.ids[j], Answer.of(**{name: label}))
+
+    # ---- verification questions
+
+    def _verification(self, inst: Instance) -> Selection | None:
+        """An unambiguous question whose answer names this instance's label, or None.
+
+        It is phrased on a shadow knowledge base that lacks every label still
+        unconfirmed, so that its context rests on trusted or confirmed labels
+        only. Lower levels are tried first: they are cheaper to build and
+        easier for a person to answer.
+        """
+        from curiobot.core.index import CandidateIndex
+
+        kb = self.kb
+        i, k = inst
+        members = [int(j) for j in np.flatnonzero(kb.instances[i] == k)]
+        hide = {inst, *(p for p in self.votes if not self._resolved(p))}
+        shadow = _shadow(kb, hide)
+        used = self.used.setdefault(inst, set())
+        best: tuple[tuple[int, int, int], Query, Any] | None = None
+        for level in range(1, self.max_level + 1):
+            index = CandidateIndex(shadow, max_level=level)
+            for j in members:
+                rows, types = index.candidate_rows(target=j)
+                x = index.x[rows]
+                for row, t in zip(rows[x == 1].tolist(), types[x == 1].tolist(), strict=True):
+                    if t not in (0, i + 1):
+                        continue
+                    q = index.query(int(row), int(t))
+                    if q.text in used:
+                        continue
+                    # Prefer checking two unconfirmed labels at once, then short questions.
+                    covers = sum(
+                        1
+                        for i2 in range(kb.n)
+                        if (t == 0 or i2 == i) and (i2, int(kb.instances[i2, j])) in hide
+                    )
+                    key = (-covers, q.level, len(q.text))
+                    if best is None or key < best[0]:
+                        best = (key, q, index)
+            if best is not None:
+                break
+        if best is None:
+            return None
+        _, query, index = best
+        used.add(query.text)
+        j = kb.index_of(query.target)
+        asked = tuple(
+            (i2, int(kb.instances[i2, j]))
+            for i2 in range(kb.n)
+            if query.type == "object" or kb.features[i2].name == query.type
+        )
+        for a in asked:
+            if a in self.votes:
+                self.asked[a] += 1
+        selection = _selection(kb, query)
+        self._pending = _Pending(selection, asked)
+        return selection
+
+    # ---- doubt
+
+    def _doubt(self, query: Query) -> None:
+        """A question the robot thought unambiguous found no object, or several.
+
+        Then a label it rests on is wrong: every learned label named in its
+        context loses one vote and is checked again.
+        """
+        kb = self.kb
+        names = [f.name for f in kb.features]
+        pairs = list(query.context.self_items)
+        for item in query.context.local:
+            pairs.extend(item.neighbor)
+        for name, label in pairs:
+            if name not in names:
+                continue  # a non-compositional object label: not voted on
+            i = names.index(name)
+            for k, held in enumerate(kb.instance_labels(i)):
+                inst = (i, k)
+                if held == label and inst in self.votes:
+                    votes = self.votes[inst]
+                    votes[label] = max(0, votes[label] - 1)
+                    self.asked[inst] = 0
+                    if inst not in self.queue:
+                        self.queue.append(inst)
+
+
+def _shadow(kb: KnowledgeBase, hide: set[Instance]) -> KnowledgeBase:
+    """A knowledge base with the same labels as kb except the hidden instances'."""
+    from curiobot.core.answer import Answer
+    from curiobot.core.knowledge import KnowledgeBase
+
+    known: dict[int, Answer] = {}
+    for j, oid in enumerate(kb.ids):
+        labels: dict[str, str] = {}
+        for i, f in enumerate(kb.features):
+            k = int(kb.instances[i, j])
+            label = kb.instance_label(i, k)
+            if label is not None and (i, k) not in hide:
+                labels[f.name] = label
+        if labels:
+            known[oid] = Answer.of(**labels)
+    return KnowledgeBase.from_scene(kb.scene, features=kb.features, known_objects=known)
+
+
+def _selection(kb: KnowledgeBase, query: Query) -> Selection:
+    """A Selection record for a verification question (it teaches nothing new: beta now)."""
+    from curiobot.core.measures import current_beta, denominator, gamma
+    from curiobot.core.strategies import Selection
+
+    exact = current_beta(kb)
+    beta = exact / denominator(kb) if kb.m else 0.0
+    g = float(gamma(query.matches))
+    return Selection(
+        query=query,
+        beta=beta,
+        beta_exact=exact,
+        gamma=g,
+        alpha=query.level,
+        delta=beta * g,
+        x=query.matches,
+        score=0.0,
+        strategy="verify",
+        candidates=0,
+        ranking=(),
+    )

@@ -1,0 +1,243 @@
+"""`curiobot batch`: strategies side by side over many scenes, the oracle answering.
+
+Scenes: `--scenes K --objects 12,20,30` runs the random scenes with seeds
+S..S+K-1 of every size (the scene `curiobot scene new --objects N --seed S`
+writes). `--bundled` runs the three bundled scenes (scene12, scene20,
+scene30; the paper's Fig. 3 and Fig. 6) instead, once each, with seed S for the
+initial subset, the oracle and the tie-breaks; `--objects` then picks which of
+them. Initial knowledge: `--initial K` objects of each scene drawn from the
+scene seed (4 by default), or `--knows "pink star, ..."` (the default for
+`--bundled`, as in the paper's Sec. 4.2, is the paper's four objects).
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+
+from curiobot.chat.errors import UsageError
+
+DEFAULT_OUT = "batch-out"
+
+
+def _sizes(text: str) -> tuple[int, ...]:
+    try:
+        sizes = tuple(int(p) for p in text.split(",") if p.strip())
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected sizes like 12,20,30, got {text!r}") from None
+    if not sizes or any(m < 1 for m in sizes):
+        raise argparse.ArgumentTypeError(f"sizes must be positive integers, got {text!r}")
+    return tuple(dict.fromkeys(sizes))
+
+
+def _probability(text: str) -> float:
+    try:
+        p = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a probability, got {text!r}") from None
+    if not 0.0 <= p <= 1.0:
+        raise argparse.ArgumentTypeError(f"a probability must be in [0, 1], got {text}")
+    return p
+
+
+def _count(text: str) -> int:
+    try:
+        n = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
+    if n < 0:
+        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {n}")
+    return n
+
+
+def _positive(text: str) -> int:
+    n = _count(text)
+    if n < 1:
+        raise argparse.ArgumentTypeError(f"expected a positive integer, got {n}")
+    return n
+
+
+def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[type-arg]
+    p = subparsers.add_parser(
+        "batch",
+        help="compare strategies over many scenes with a simulated human",
+        description=(
+            "Run strategies side by side over many scenes, a simulated human answering "
+            "in natural language, and write results.json, results.csv, timings.json and plots."
+        ),
+    )
+    p.add_argument("--scenes", type=_positive, metavar="K", help="random scenes per size")
+    p.add_argument(
+        "--objects", type=_sizes, default=(12, 20, 30), metavar="N,N,...",
+        help="scene sizes (default 12,20,30)",
+    )  # fmt: skip
+    p.add_argument(
+        "--strategies", default=None, metavar="LIST",
+        help="comma-separated strategy names, or 'all' (the paper's four plus ours); "
+        "default: proposed,infogain,unambiguity,random",
+    )  # fmt: skip
+    p.add_argument("--seed", type=_count, default=0, metavar="S",
+                   help="first scene seed: scenes S..S+K-1 for every size (default 0)")  # fmt: skip
+    init = p.add_mutually_exclusive_group()
+    init.add_argument(
+        "--initial", type=_count, default=None, metavar="K",
+        help="the robot knows K objects of each scene at the start (default 4)",
+    )  # fmt: skip
+    init.add_argument(
+        "--knows", default=None, metavar="LABELS",
+        help='initial knowledge as labels, e.g. "pink star, green arrow"',
+    )  # fmt: skip
+    p.add_argument("--jobs", type=_positive, default=1, metavar="J", help="worker processes")
+    p.add_argument(
+        "--out", type=Path, default=Path(DEFAULT_OUT), metavar="DIR",
+        help=f"where results.json, results.csv, timings.json, summary.md and the plots go "
+        f"(default {DEFAULT_OUT})",
+    )  # fmt: skip
+    p.add_argument(
+        "--structured", action="store_true",
+        help="hand the oracle's meaning to the robot directly, bypassing the NLU",
+    )  # fmt: skip
+    p.add_argument("--noise", type=_probability, default=0.0, metavar="P",
+                   help="the human gives a wrong label with probability P")  # fmt: skip
+    p.add_argument("--dont-know", type=_probability, default=0.0, metavar="P",
+                   help="the human says \"I don't know\" with probability P")  # fmt: skip
+    p.add_argument("--guess-ambiguous", action="store_true",
+                   help="when several objects fit, the human answers for one of them")  # fmt: skip
+    p.add_argument("--reask", action="store_true",
+                   help='after "which one?", ask about the same object again')  # fmt: skip
+    p.add_argument(
+        "--verify", choices=("auto", "on", "off"), default="auto",
+        help="confirm every learned label with a second answer "
+        "(auto: on when --noise or --guess-ambiguous is given)",
+    )  # fmt: skip
+    p.add_argument("--max-level", type=int, choices=(1, 2, 3), default=3,
+                   help="the most context a question may embed (default 3)")  # fmt: skip
+    p.add_argument("--log-dir", type=Path, default=None, metavar="DIR",
+                   help="keep every run's event log (JSONL) here")  # fmt: skip
+    p.add_argument("--bundled", action="store_true",
+                   help="run the bundled scenes scene12, scene20 and scene30 instead")  # fmt: skip
+    p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    p.add_argument("--quiet", action="store_true", help="no progress bar and no table")
+    p.set_defaults(run=run)
+
+
+def strategies_from(text: str | None) -> tuple[str, ...]:
+    from curiobot.chat.batch.config import OUR_STRATEGIES, PAPER_STRATEGIES
+
+    if text is None:
+        return PAPER_STRATEGIES
+    names = tuple(dict.fromkeys(s.strip() for s in text.split(",") if s.strip()))
+    if not names:
+        raise UsageError("--strategies needs at least one name")
+    if "all" in names:
+        rest = tuple(n for n in names if n != "all")
+        names = tuple(dict.fromkeys((*PAPER_STRATEGIES, *OUR_STRATEGIES, *rest)))
+    return names
+
+
+def config_from(args: argparse.Namespace):  # -> BatchConfig
+    from curiobot.chat.batch.config import DEFAULT_INITIAL, PAPER_KNOWS, BatchConfig
+
+    knows = args.knows
+    initial = DEFAULT_INITIAL if args.initial is None else args.initial
+    if args.bundled and knows is None and args.initial is None:
+        knows = PAPER_KNOWS
+    if args.verify == "auto":
+        verify = args.noise > 0 or args.guess_ambiguous
+    else:
+        verify = args.verify == "on"
+    return BatchConfig(
+        strategies=strategies_from(args.strategies),
+        initial=initial,
+        knows=knows,
+        structured=args.structured,
+        noise=args.noise,
+        dont_know=args.dont_know,
+        guess_ambiguous=args.guess_ambiguous,
+        reask=args.reask,
+        max_level=args.max_level,
+        verify=verify,
+    )
+
+
+def tasks_from(args: argparse.Namespace):  # -> list[SceneTask]
+    from curiobot.chat.batch.config import bundled_tasks, random_tasks
+
+    if args.bundled:
+        if args.scenes is not None:
+            raise UsageError("--bundled runs the three bundled scenes; leave out --scenes")
+        tasks = bundled_tasks(args.seed, args.objects)
+        if not tasks:
+            raise UsageError("no bundled scene has that many objects (they have 12, 20 and 30)")
+        return tasks
+    if args.scenes is None:
+        raise UsageError("give --scenes K (random scenes per size) or --bundled")
+    from curiobot.scenes.generator import MAX_OBJECTS
+
+    too_big = [m for m in args.objects if m > MAX_OBJECTS]
+    if too_big:
+        raise UsageError(f"--objects {too_big[0]} is above the maximum of {MAX_OBJECTS}")
+    return random_tasks(args.objects, args.scenes, args.seed)
+
+
+def run(args: argparse.Namespace) -> int:
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    from curiobot.chat.batch.report import write_outputs
+    from curiobot.chat.batch.runner import SceneOutcome, run_batch
+    from curiobot.core.errors import KnowledgeError
+    from curiobot.core.strategies import get_strategy
+
+    config = config_from(args)
+    tasks = tasks_from(args)
+    for name in config.strategies:
+        try:
+            get_strategy(name)
+        except KnowledgeError as exc:
+            raise UsageError(str(exc)) from None
+    out: Path = args.out
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"cannot create the output directory {out}: {exc.strerror}") from None
+
+    err = Console(stderr=True)
+    total = len(tasks) * len(config.strategies)
+    show = not args.quiet and err.is_terminal
+    with Progress(
+        TextColumn("[bold]batch"), BarColumn(), MofNCompleteColumn(), TextColumn("runs"),
+        TimeElapsedColumn(), TimeRemainingColumn(), console=err, transient=True, disable=not show,
+        auto_refresh=False,
+    ) as bar:  # fmt: skip
+        # No refresh thread (auto_refresh=False): worker processes are forked while
+        # the bar is live, and a thread holding a lock at fork time can hang a child.
+        job = bar.add_task("runs", total=total)
+
+        def advance(outcome: SceneOutcome) -> None:
+            bar.advance(job, len(outcome.runs))
+            bar.refresh()
+
+        result = run_batch(tasks, config, jobs=args.jobs, log_dir=args.log_dir, progress=advance)
+    settings = {
+        "scenes": None if args.bundled else args.scenes,
+        "objects": sorted({t.objects for t in tasks}),
+        "seed": args.seed,
+        "bundled": args.bundled,
+        **config.to_json(),
+    }
+    written = write_outputs(out, result, config.strategies, settings, plots=not args.no_plots)
+    if not args.quiet:
+        from curiobot.chat.batch.report import print_report, report_console
+
+        print_report(report_console(), result.runs, config.strategies)
+        print(f"wrote {', '.join(str(p) for p in written)}", file=sys.stderr)
+    return 0
