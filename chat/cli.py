@@ -47,28 +47,17 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"curiobot {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for module in COMMANDS:
-        try:
-            mod = importlib.import_module(f"curiobot.chat.commands.{module}")
-        except ModuleNotFoundError as exc:
-            if exc.name != f"curiobot.chat.commands.{module}":
-                raise
-            continue  # a subcommand not built yet
-        mod.add_parser(sub)
+        importlib.import_module(f"curiobot.chat.commands.{module}").add_parser(sub)
     return parser
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     """Run one subcommand; known errors become one line on stderr and exit 2."""
     from curiobot.chat.errors import UsageError
+    from curiobot.core.errors import KnowledgeError
     from curiobot.scenes.model import SceneError
 
-    known: tuple[type[BaseException], ...] = (UsageError, SceneError)
-    try:
-        from curiobot.core.errors import KnowledgeError
-
-        known += (KnowledgeError,)
-    except ModuleNotFoundError:
-        pass
+    known: tuple[type[BaseException], ...] = (UsageError, SceneError, KnowledgeError)
 
     parser = build_parser()
     args = parser.parse_args(argv)
