@@ -571,6 +571,28 @@ class KnowledgeBase:
         self._restore(self._history.pop())
         return True
 
+    def relabel(self, feature: str | FeatureType, instance: int, label: str) -> str | None:
+        """Give one feature instance a new label; every other instance keeps its own.
+
+        This is how a policy overrules a label that later answers outvote (batch
+        mode's noise policy), which `apply` never does: an answer that conflicts
+        with a held label is only recorded. Undoable like an update. Returns the
+        label it replaced (None when the instance was unlabeled).
+        """
+        i = self.feature_index(feature)
+        if not 0 <= instance < len(self._labels[i]):
+            raise KnowledgeError(f"the scene has no {self.features[i].name} instance {instance}")
+        name = " ".join(str(label).lower().split())
+        if not name:
+            raise KnowledgeError("a label cannot be empty")
+        old = self._labels[i][instance]
+        if old == name:
+            return old
+        self._history.append(self._snapshot())
+        self._labels[i][instance] = name
+        self.version += 1
+        return old
+
     def forget(self, label: str) -> int:
         """Forget one label everywhere: its instances, object labels and models.
 

@@ -29,10 +29,10 @@ counts as a question posed (and towards the 10 x m cap). The wrapper is an
 engine to the loop: it answers to the same calls (`ask`, `tell`, `fail`,
 `questions`, `stop_reason`, `kb`) and hands everything else to the real engine.
 
-Workarounds until core offers them (see /work/notes/F_requests.md): the
-verification question comes from a shadow knowledge base without the
-instance's label (so that core phrases and counts it), and a relabel is a
-`forget` followed by re-applying the forgotten label where it was right.
+The verification question comes from a shadow knowledge base without the
+instance's label (so that core phrases it and counts its matches with the
+same code as every other question); a relabel is `KnowledgeBase.relabel`,
+which changes that one instance and no other.
 """
 
 from __future__ import annotations
@@ -234,26 +234,9 @@ class VerifyingEngine:
             self.relabeled += 1
 
     def _relabel(self, inst: Instance, label: str) -> None:
-        """Give one instance a new label (workaround: forget, then restore the others)."""
-        from curiobot.core.answer import Answer
-
-        kb = self.kb
+        """Give one instance the label its votes now favour; others keep theirs."""
         i, k = inst
-        name = kb.features[i].name
-        old = kb.instance_label(i, k)
-        keep: list[int] = []
-        if old is not None:
-            keep = [
-                other
-                for other, lab in enumerate(kb.instance_labels(i))
-                if lab == old and other != k
-            ]
-            kb.forget(old)
-        for other in keep:
-            j = int(np.flatnonzero(kb.instances[i] == other)[0])
-            kb.apply(kb.ids[j], Answer.of(**{name: old}))
-        j = int(np.flatnonzero(kb.instances[i] == k)[0])
-        kb.apply(kb.ids[j], Answer.of(**{name: label}))
+        self.kb.relabel(self.kb.features[i].name, k, label)
 
     # ---- verification questions
 

@@ -281,3 +281,25 @@ def test_learning_carries_to_another_scene_through_the_models() -> None:
     assert kb2.feature_label(2, "shape") == "square" and kb2.feature_label(2, "color") is None
     assert kb2.label_of(9) == "mug"  # the object model: all its features match
     assert kb2.initial_summary()["objects"] == ["mug"]
+
+
+def test_relabel_changes_one_instance_only_and_undoes() -> None:
+    truth = build(
+        [(40, 40, "red", "circle"), (120, 40, "red", "square"), (200, 40, "blue", "star")]
+    )
+    kb = KnowledgeBase.from_scene(truth.scene, features=TFEATURES, knows="")
+    kb.apply(0, Answer.of(color="red", shape="circle"))
+    kb.apply(2, Answer.of(color="red", shape="star"))  # a wrong answer: blue called red
+    check_invariants(kb)
+    blue_instance = int(kb.instances[0, kb.index_of(2)])
+    assert kb.relabel("color", blue_instance, "Blue") == "red"
+    check_invariants(kb)
+    assert kb.feature_label(2, "color") == "blue"
+    assert kb.feature_label(0, "color") == kb.feature_label(1, "color") == "red"
+    assert kb.label_of(2) == "blue star"
+    assert kb.undo()
+    assert kb.feature_label(2, "color") == "red"
+    with pytest.raises(KnowledgeError):
+        kb.relabel("color", 99, "blue")
+    with pytest.raises(KnowledgeError):
+        kb.relabel("size", 0, "big")

@@ -251,7 +251,9 @@ def test_incremental_index_equals_a_fresh_one(truth, data) -> None:
     index = CandidateIndex(kb)
     for _ in range(data.draw(st.integers(1, 6))):
         op = data.draw(
-            st.sampled_from(["answer", "answer", "answer", "object", "reuse", "undo", "forget"])
+            st.sampled_from(
+                ["answer", "answer", "answer", "object", "reuse", "relabel", "undo", "forget"]
+            )
         )
         oid = data.draw(st.sampled_from(kb.ids))
         if op == "answer":
@@ -260,6 +262,11 @@ def test_incremental_index_equals_a_fresh_one(truth, data) -> None:
             kb.apply(oid, Answer.of(object=data.draw(st.sampled_from(["mug", "box"]))))
         elif op == "reuse":
             kb.apply(oid, Answer.of(color="red"))
+        elif op == "relabel":
+            j = kb.index_of(oid)
+            kb.relabel(
+                "color", int(kb.instances[0, j]), data.draw(st.sampled_from(["red", "teal"]))
+            )
         elif op == "undo":
             kb.undo()
         elif kb.known_labels():
