@@ -250,12 +250,7 @@ class Policy:
     #: Replies the robot cannot use before it gives up on the question (0 = never);
     #: without a limit, a human who keeps saying "hello" would hold the robot forever.
     max_unusable: int = 3
-    #: Hide scores (user-study mode).
-    study: bool = False
 
-
-#: Commands the loop handles itself; others go to the observers (display).
-LOOP_COMMANDS = ("skip", "undo", "forget", "quit")
 
 
 @dataclass

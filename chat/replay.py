@@ -21,7 +21,6 @@ from typing import TYPE_CHECKING
 from curiobot.chat.conversation import (
     Conversation,
     Policy,
-    QuestionRecord,
     QuietObserver,
     Reply,
     Robot,
@@ -218,9 +217,6 @@ class Recorder(QuietObserver):
 
     def on_reply(self, reply: Reply) -> None:
         self.lines.append(f"human: {reply.text}")
-
-    def on_record(self, record: QuestionRecord) -> None:
-        pass
 
     def on_end(self, conversation: Conversation, summary: Summary) -> None:
         self.lines.append(f"expect asked {summary.questions}")

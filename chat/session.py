@@ -263,7 +263,7 @@ def build_session(
     observers.extend(factory(context) for factory in extra_observers)
 
     human = _human(options, scene, interactive, stdin, display, engine)
-    policy = Policy(reask=options.reask, study=options.study)
+    policy = Policy(reask=options.reask)
     conversation = Conversation(robot, human, observers, policy, clock=clock)
     display.bind(conversation)
     return ChatSession(options, conversation, display, saver, log, session_id, parser)
