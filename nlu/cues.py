@@ -7,14 +7,12 @@ them; nlu/matching.py turns them into spaCy patterns.
 
 from __future__ import annotations
 
-import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass
-from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
 
-from curiobot.nlu.lexicon import LexiconError
+from curiobot.nlu.lexicon import LexiconError, read_data
 
 #: Roles whose phrases decide the intent of a reply, in the data file's order.
 INTENT_ROLES: tuple[str, ...] = (
@@ -99,12 +97,4 @@ def build_cues(data: Mapping[str, object]) -> CueBook:
 
 def load_cues(path: Path | None = None) -> CueBook:
     """Load the bundled cue book, or the TOML file at `path`."""
-    try:
-        if path is None:
-            raw = resources.files("curiobot.nlu").joinpath("data/cues.toml").read_bytes()
-        else:
-            raw = Path(path).read_bytes()
-        data = tomllib.loads(raw.decode("utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise LexiconError(f"cues: cannot read {path or 'bundled cues'}: {exc}") from exc
-    return build_cues(data)
+    return build_cues(read_data("cues", path))

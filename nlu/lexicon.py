@@ -171,17 +171,21 @@ def build_lexicon(data: Mapping[str, object]) -> Lexicon:
     )
 
 
-def load_lexicon(path: Path | None = None) -> Lexicon:
-    """Load the bundled lexicon, or the TOML file at `path`."""
+def read_data(name: str, path: Path | None = None) -> dict:
+    """The TOML data file `nlu/data/<name>.toml`, or the file at `path` in its place."""
     try:
         if path is None:
-            raw = resources.files("curiobot.nlu").joinpath("data/lexicon.toml").read_bytes()
+            raw = resources.files("curiobot.nlu").joinpath(f"data/{name}.toml").read_bytes()
         else:
             raw = Path(path).read_bytes()
-        data = tomllib.loads(raw.decode("utf-8"))
+        return tomllib.loads(raw.decode("utf-8"))
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as exc:
-        raise LexiconError(f"lexicon: cannot read {path or 'bundled lexicon'}: {exc}") from exc
-    return build_lexicon(data)
+        raise LexiconError(f"{name}: cannot read {path or f'bundled {name}'}: {exc}") from exc
+
+
+def load_lexicon(path: Path | None = None) -> Lexicon:
+    """Load the bundled lexicon, or the TOML file at `path`."""
+    return build_lexicon(read_data("lexicon", path))
 
 
 def words_of(phrases: Iterable[str]) -> set[str]:
