@@ -252,7 +252,6 @@ class Policy:
     max_unusable: int = 3
 
 
-
 @dataclass
 class Conversation:
     """The world: a robot, a human and observers, taking turns until done."""

@@ -92,15 +92,11 @@ def read_knowledge_file(path: Path) -> Memory | None:
     except OSError as exc:
         raise UsageError(f"cannot read knowledge file {path}: {exc.strerror or exc}") from None
     try:
-        doc = json.loads(raw.decode("utf-8"))
+        text = raw.decode("utf-8")
     except UnicodeDecodeError:
         raise UsageError(f"knowledge file {path} is corrupt (not UTF-8 text)") from None
-    except json.JSONDecodeError as exc:
-        raise UsageError(
-            f"knowledge file {path} is corrupt (not JSON: line {exc.lineno}: {exc.msg})"
-        ) from None
     try:
-        return Memory.from_json(doc)
+        return Memory.from_text(text)  # core owns the format; this module only moves bytes
     except KnowledgeError as exc:
         raise KnowledgeError(f"knowledge file {path} is corrupt: {_one_line(exc)}") from None
     except (KeyError, TypeError, ValueError, AttributeError) as exc:

@@ -84,6 +84,15 @@ class Memory:
         }
 
     @classmethod
+    def from_text(cls, text: str) -> Memory:
+        """Parse and validate a knowledge file's text; KnowledgeError names what is wrong."""
+        try:
+            doc = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise KnowledgeError(f"not valid JSON (line {exc.lineno}: {exc.msg})") from None
+        return cls.from_json(doc)
+
+    @classmethod
     def from_json(cls, doc: Any) -> Memory:
         """Validate a parsed knowledge document; KnowledgeError names what is wrong."""
         if not isinstance(doc, Mapping):
@@ -145,11 +154,7 @@ class Memory:
         except (OSError, UnicodeDecodeError) as exc:
             raise KnowledgeError(f"cannot read knowledge file {p}: {exc}") from None
         try:
-            doc = json.loads(raw)
-        except json.JSONDecodeError as exc:
-            raise KnowledgeError(f"{p} is not valid JSON (line {exc.lineno}: {exc.msg})") from None
-        try:
-            return cls.from_json(doc)
+            return cls.from_text(raw)
         except KnowledgeError as exc:
             raise KnowledgeError(f"{p}: {exc}") from None
 
