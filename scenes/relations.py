@@ -38,6 +38,9 @@ CONE_DEGREES = 67.5
 #: Delaunay edges longer than this many median edge lengths join no neighbors:
 #: they are the long hull edges that span empty space.
 NEIGHBOR_EDGE_FACTOR = 2.0
+#: A neighbour edge must survive any one centroid moving this far (px): perceived
+#: centroids are within about 0.1 px of the truth, so 0.5 px leaves a wide margin.
+STABLE_MOVE = 0.5
 
 #: Axis of each relation as the direction of the vector from b to a, in image
 #: coordinates (y grows downwards, so "above" points to -y).
@@ -109,10 +112,91 @@ def delaunay_edges(xy: np.ndarray) -> list[tuple[int, int]]:
     return sorted(edges)
 
 
-def neighbor_pairs(xy: np.ndarray) -> list[tuple[int, int]]:
-    """Index pairs (i < j) of neighbors: Delaunay edges no longer than twice the median."""
+def unstable_edges(xy: np.ndarray, move: float = STABLE_MOVE) -> set[tuple[int, int]]:
+    """Delaunay edges (i < j) that moving one centroid by `move` pixels could flip or remove.
+
+    Four nearly co-circular centroids (a grid of shapes, say) have two valid
+    triangulations, and which one Delaunay picks depends on sub-pixel noise:
+    the ground truth and the perceived centroids, 0.1 px apart, would then
+    disagree about who neighbours whom. An interior edge (i, j) with opposite
+    vertices k and l is Delaunay while the angles at k and l sum to at most
+    180 degrees; moving one point by `move` changes that sum by at most
+    move * (1/|pa| + 1/|pb|) radians for its two edges pa, pb in the quad
+    (first order), so an edge whose slack is below the largest such change is
+    unstable, and so is its flipped partner. A hull edge is unstable when its
+    opposite vertex lies almost on it, and so is the edge that would close an
+    almost straight corner of the boundary.
+    """
     pts = np.asarray(xy, dtype=float).reshape(-1, 2)
-    edges = delaunay_edges(pts)
+    if len(pts) < 4 or np.linalg.matrix_rank(pts - pts.mean(axis=0), tol=1e-9) < 2:
+        return set()
+    from scipy.spatial import Delaunay  # deferred, as in delaunay_edges
+
+    tri = Delaunay(pts)
+    out: set[tuple[int, int]] = set()
+
+    def edge(a: int, b: int) -> tuple[int, int]:
+        return (a, b) if a < b else (b, a)
+
+    def dist(a: int, b: int) -> float:
+        return max(float(np.hypot(*(pts[a] - pts[b]))), 1e-9)
+
+    for t, simplex in enumerate(tri.simplices):
+        for k in range(3):
+            opp = int(simplex[k])
+            a, b = int(simplex[(k + 1) % 3]), int(simplex[(k + 2) % 3])
+            nb = int(tri.neighbors[t, k])
+            slack_opp = move * (1 / dist(opp, a) + 1 / dist(opp, b))
+            if nb < 0:
+                if math.pi - _angle_at(pts, opp, a, b) <= slack_opp:
+                    out.add(edge(a, b))
+                continue
+            if nb < t:
+                continue  # each interior edge once
+            other = int(next(v for v in tri.simplices[nb] if v not in (a, b)))
+            slack = max(
+                slack_opp,
+                move * (1 / dist(other, a) + 1 / dist(other, b)),
+                move * (1 / dist(a, opp) + 1 / dist(a, other)),
+                move * (1 / dist(b, opp) + 1 / dist(b, other)),
+            )
+            total = _angle_at(pts, opp, a, b) + _angle_at(pts, other, a, b)
+            if abs(math.pi - total) <= slack:
+                out.add(edge(a, b))
+                out.add(edge(opp, other))
+    # The triangulation's boundary, collinear points included: at an almost
+    # straight corner v, a small move inwards adds the edge between its two
+    # boundary neighbours.
+    around: dict[int, list[int]] = {}
+    for t, simplex in enumerate(tri.simplices):
+        for k in range(3):
+            if tri.neighbors[t, k] < 0:
+                a, b = int(simplex[(k + 1) % 3]), int(simplex[(k + 2) % 3])
+                around.setdefault(a, []).append(b)
+                around.setdefault(b, []).append(a)
+    for v, (prev, nxt) in ((v, ends) for v, ends in around.items() if len(ends) == 2):
+        slack = move * (1 / dist(v, prev) + 1 / dist(v, nxt))
+        if math.pi - _angle_at(pts, v, prev, nxt) <= slack:
+            out.add(edge(prev, nxt))
+    return out
+
+
+def _angle_at(pts: np.ndarray, apex: int, a: int, b: int) -> float:
+    u, v = pts[a] - pts[apex], pts[b] - pts[apex]
+    c = float(np.dot(u, v) / max(np.linalg.norm(u) * np.linalg.norm(v), 1e-18))
+    return math.acos(max(-1.0, min(1.0, c)))
+
+
+def neighbor_pairs(xy: np.ndarray) -> list[tuple[int, int]]:
+    """Index pairs (i < j) of neighbors: stable Delaunay edges no longer than twice the median.
+
+    Edges that a sub-pixel move could flip (`unstable_edges`) join no
+    neighbours, and the median is taken over the stable edges, so that a
+    scene's relations are the same for its true and its perceived centroids.
+    """
+    pts = np.asarray(xy, dtype=float).reshape(-1, 2)
+    shaky = unstable_edges(pts)
+    edges = [e for e in delaunay_edges(pts) if e not in shaky]
     if not edges:
         return []
     ij = np.array(edges)

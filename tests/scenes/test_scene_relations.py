@@ -19,6 +19,7 @@ from curiobot.scenes.relations import (
     regions,
     relations,
     relations_by_id,
+    unstable_edges,
 )
 
 
@@ -134,3 +135,56 @@ def test_relations_by_id_uses_ids() -> None:
     out = relations_by_id(ids, PLUS)
     assert (11, LEFT_OF, 10) in out
     assert len(out) == len(relations(PLUS))
+
+
+def test_edges_of_nearly_cocircular_centroids_are_not_neighbours() -> None:
+    # A 2 x 3 grid: each square's two diagonals are equally Delaunay, so the
+    # triangulation picks one by sub-pixel noise. Neither may join neighbours.
+    grid = np.array([[50 + 100 * c, 50 + 100 * r] for r in range(2) for c in range(3)], float)
+    pairs = neighbor_pairs(grid)
+    assert pairs == [(0, 1), (0, 3), (1, 2), (1, 4), (2, 5), (3, 4), (4, 5)]
+    assert {(0, 4), (1, 3), (1, 5), (2, 4)} <= unstable_edges(grid)
+    rng = np.random.default_rng(0)
+    for _ in range(100):
+        # Perceived centroids are within about 0.1 px of the truth.
+        angle = rng.uniform(0, 2 * math.pi, len(grid))
+        moved = grid + 0.1 * np.c_[np.cos(angle), np.sin(angle)]
+        assert neighbor_pairs(moved) == pairs
+
+
+def test_a_grid_scene_relates_the_same_in_truth_and_in_its_perceived_picture() -> None:
+    from curiobot.scenes.model import Scene, SceneObject
+    from curiobot.scenes.perception import match_truth, perceive
+    from curiobot.scenes.render import render
+
+    shapes = ("circle", "square", "star", "heart", "cross", "moon", "hexagon", "arrow")
+    colors = ("red", "blue", "green", "orange", "pink", "brown", "yellow", "grey")
+    objects = tuple(
+        SceneObject(
+            k, 80.0 + 160 * (k % 4), 120.0 + 240 * (k // 4), colors[k], shapes[k], 30.0, 0.0
+        )
+        for k in range(8)
+    )
+    truth = Scene(640, 480, objects)
+    perceived = perceive(render(truth))
+    to_truth = match_truth(perceived, truth)
+    seen = {
+        (to_truth[a], rel, to_truth[b])
+        for a, rel, b in relations_by_id(
+            [o.id for o in perceived.objects], np.array([(o.x, o.y) for o in perceived.objects])
+        )
+    }
+    true = set(relations_by_id([o.id for o in objects], np.array([(o.x, o.y) for o in objects])))
+    assert seen == true
+
+
+def test_generated_scenes_have_no_unstable_neighbour_edges() -> None:
+    # The generator keeps centroids clear of co-circular flips, so the rule above
+    # changes no relation of a generated scene (and no batch result).
+    from curiobot.scenes.generator import scene_for_seed
+
+    for m in (12, 20, 30):
+        for seed in range(40):
+            scene = scene_for_seed(m, seed)
+            xy = np.array([(o.x, o.y) for o in scene.objects])
+            assert not unstable_edges(xy), (m, seed)
