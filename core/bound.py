@@ -24,16 +24,27 @@ instance per feature.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
 import numpy as np
 
 from curiobot.core.knowledge import KnowledgeBase
 
 
-def lower_bound(kb: KnowledgeBase) -> int:
-    """The fewest questions that can teach every unknown instance of the US objects."""
+def lower_bound(kb: KnowledgeBase, objects: Sequence[int] | None = None) -> int:
+    """The fewest questions that can teach every unknown instance of the US objects.
+
+    With `objects` (ids), only those objects can be asked about: the edge cover
+    of the graph restricted to them (instances that only other objects have
+    drop out). The human reading's describable bound is this over the objects
+    some clear question can name.
+    """
     lab = kb.labeled_mask()
     us = ~kb.ls_mask()
+    if objects is not None:
+        allowed = np.zeros(kb.m, dtype=bool)
+        allowed[[kb.index_of(oid) for oid in objects]] = True
+        us = us & allowed
     n = kb.n
     unknown: list[np.ndarray] = []
     for i in range(n):

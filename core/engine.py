@@ -27,10 +27,10 @@ import numpy as np
 
 from curiobot.core.answer import Answer
 from curiobot.core.errors import KnowledgeError
-from curiobot.core.index import CandidateIndex
 from curiobot.core.knowledge import KnowledgeBase, Update
 from curiobot.core.measures import beta_table, gain_table
 from curiobot.core.queries import MAX_LEVEL
+from curiobot.core.readings import candidate_index
 from curiobot.core.strategies import (
     Candidates,
     Scored,
@@ -81,6 +81,7 @@ class Engine:
         max_level: int = MAX_LEVEL,
         use_global: bool = True,
         top: int = 5,
+        reading: str = "paper",
     ) -> None:
         if isinstance(strategy, str):
             self._strategy = get_strategy(strategy)
@@ -95,7 +96,8 @@ class Engine:
         self._kb = kb
         self._seed = int(seed)
         self._top = top
-        self._index = CandidateIndex(kb, max_level=max_level, use_global=use_global)
+        self._index = candidate_index(reading, kb, max_level=max_level, use_global=use_global)
+        self._reading = reading
         self._questions = 0
         self._outcomes: Counter[str] = Counter()
         self._pending: _Pending | None = None
@@ -111,6 +113,15 @@ class Engine:
     @property
     def strategy_name(self) -> str:
         return self._strategy_name
+
+    @property
+    def reading(self) -> str:
+        """The reading of context that decides the candidates ("paper" or "human")."""
+        return self._reading
+
+    def indescribable(self) -> tuple[int, ...]:
+        """Ids of the unlabeled objects that no clear question (x = 1) can name now."""
+        return self._index.indescribable()
 
     @property
     def questions(self) -> int:

@@ -12,9 +12,12 @@ levels 1, 2 and 3). The number of matches x counts the scene objects that
 satisfy every item, for feature questions too (SPEC section 2).
 
 Question text comes from `core/data/templates.toml`, one template per kind.
-The incremental generator that produces candidates lives in `core.index`;
-`generate` here lists them as `Query` objects (for tests, tools and small
-scenes).
+Which candidates exist, and how many objects each matches, depends on the
+reading of context (`core.readings`: `paper` or `human`); the human reading
+adds the order items (extremes and ordinals: "the leftmost red object", "the
+second object from the top"), diagonal relations, "closest to" and "between".
+`generate` here lists the candidates as `Query` objects (for tests, tools and
+small scenes).
 """
 
 from __future__ import annotations
@@ -39,17 +42,22 @@ Description = tuple[tuple[str, str], ...]
 
 @dataclass(frozen=True, slots=True)
 class Kind:
-    """One row of the paper's table of context levels (Sec. 3.1.1)."""
+    """One row of the table of context levels (the paper's Sec. 3.1.1, plus order kinds).
+
+    `order` marks the human reading's kinds with an order item (an extreme or
+    an ordinal), which counts as one global item, as a region does.
+    """
 
     name: str
     level: int
     n_self: int
     glob: bool
     n_local: int
+    order: bool = False
 
 
-#: The 4 + 4 + 5 kinds of Sec. 3.1.1; a kind's code is its index here.
-KINDS: tuple[Kind, ...] = (
+#: The 4 + 4 + 5 kinds of Sec. 3.1.1.
+PAPER_KINDS: tuple[Kind, ...] = (
     Kind("self", 1, 1, False, 0),
     Kind("two_self", 1, 2, False, 0),
     Kind("local", 1, 0, False, 1),
@@ -64,38 +72,88 @@ KINDS: tuple[Kind, ...] = (
     Kind("self_two_local", 3, 1, False, 2),
     Kind("global_two_local", 3, 0, True, 2),
 )
+#: The human reading's kinds with an order item: the order item alone, with a
+#: self item, with the target's region (the order within the region), or both.
+ORDER_KINDS: tuple[Kind, ...] = (
+    Kind("order", 1, 0, False, 0, order=True),
+    Kind("self_order", 2, 1, False, 0, order=True),
+    Kind("order_global", 2, 0, True, 0, order=True),
+    Kind("self_order_global", 3, 1, True, 0, order=True),
+)
+#: Every kind; a kind's code is its index here (the paper's come first, unchanged).
+KINDS: tuple[Kind, ...] = PAPER_KINDS + ORDER_KINDS
 KIND_CODES: Mapping[str, int] = {k.name: code for code, k in enumerate(KINDS)}
 MAX_LEVEL = 3
 
 
 @dataclass(frozen=True, slots=True)
 class LocalItem:
-    """A local item: the target is `relation` of some object that fits `neighbor`."""
+    """A local item: the target is `relation` of some object that fits `neighbor`.
+
+    `other` is the second landmark of "between" ("between the red cross and
+    the blue star"), None for every other relation.
+    """
 
     relation: str
     neighbor: Description
+    other: Description | None = None
+
+    def to_json(self) -> list[Any]:
+        doc: list[Any] = [self.relation, [list(p) for p in self.neighbor]]
+        if self.other is not None:
+            doc.append([list(p) for p in self.other])
+        return doc
+
+
+#: Order directions: which end of the scene an order item counts from.
+ORDER_DIRECTIONS: tuple[str, ...] = ("left", "right", "top", "bottom")
+
+
+@dataclass(frozen=True, slots=True)
+class OrderItem:
+    """An order item: the target is the `rank`-th object from `direction` among those
+    that fit the rest of the description (rank 1: "the leftmost", 2: "the second
+    ... from the left")."""
+
+    direction: str
+    rank: int
+
+    def to_json(self) -> list[Any]:
+        return [self.direction, self.rank]
 
 
 @dataclass(frozen=True, slots=True)
 class Context:
-    """C = <SC, LC, gc>: self items, local items and the global region (or None)."""
+    """C = <SC, LC, gc>: self items, local items and the global region (or None).
+
+    `order` is the human reading's order item, None in the paper reading.
+    """
 
     self_items: Description
     local: tuple[LocalItem, ...]
     region: int | None
+    order: OrderItem | None = None
 
     @property
     def size(self) -> int:
         """How many items of context the query embeds."""
-        return len(self.self_items) + len(self.local) + (self.region is not None)
+        return (
+            len(self.self_items)
+            + len(self.local)
+            + (self.region is not None)
+            + (self.order is not None)
+        )
 
     def to_json(self) -> dict[str, Any]:
         phrases = templates()
-        return {
+        doc: dict[str, Any] = {
             "self": [list(p) for p in self.self_items],
-            "local": [[li.relation, [list(p) for p in li.neighbor]] for li in self.local],
+            "local": [li.to_json() for li in self.local],
             "global": None if self.region is None else phrases.regions[self.region],
         }
+        if self.order is not None:
+            doc["order"] = self.order.to_json()
+        return doc
 
 
 @dataclass(frozen=True, slots=True)
@@ -135,16 +193,23 @@ class Templates:
 
     kinds: Mapping[str, str]
     local: str
+    between: str
     noun: str
     types: Mapping[str, str]
     relations: Mapping[str, str]
     regions: tuple[str, ...]
+    extremes: Mapping[str, str]
+    ordinals: Mapping[str, str]
+    ranks: Mapping[int, str]
 
     def type_word(self, query_type: str) -> str:
         return self.types.get(query_type, query_type)
 
-    def head(self, features: Sequence[FeatureType], parts: Description) -> str:
-        """Adjectives in feature order, then the noun (or "object")."""
+    def head(
+        self, features: Sequence[FeatureType], parts: Description, order: OrderItem | None = None
+    ) -> str:
+        """Adjectives in feature order, then the noun (or "object"), with an order item
+        around them ("leftmost red object", "second red object from the left")."""
         by_name = dict(parts)
         adjectives = [by_name[f.name] for f in features if not f.is_noun and f.name in by_name]
         nouns = [by_name[f.name] for f in features if f.is_noun and f.name in by_name]
@@ -152,20 +217,34 @@ class Templates:
             nouns.append(by_name[OBJECT])
         if len(nouns) > 1:
             raise KnowledgeError(f"cannot phrase a description with two nouns: {parts}")
-        return " ".join([*adjectives, nouns[0] if nouns else self.noun])
+        words = " ".join([*adjectives, nouns[0] if nouns else self.noun])
+        if order is None:
+            return words
+        if order.rank == 1:
+            return self.extremes[order.direction].format(head=words)
+        return self.ordinals[order.direction].format(rank=self.ranks[order.rank], head=words)
+
+    def local_phrase(self, features: Sequence[FeatureType], item: LocalItem) -> str:
+        """ "to the left of the red cross", "between the red cross and the blue star"."""
+        head = self.head(features, item.neighbor)
+        if item.other is not None:
+            return self.between.format(
+                relation=self.relations[item.relation],
+                head=head,
+                other=self.head(features, item.other),
+            )
+        return self.local.format(relation=self.relations[item.relation], head=head)
 
     def question(
         self, features: Sequence[FeatureType], kind: str, query_type: str, context: Context
     ) -> str:
         fields = {
             "type": self.type_word(query_type),
-            "head": self.head(features, context.self_items),
+            "head": self.head(features, context.self_items, context.order),
             "global": "" if context.region is None else self.regions[context.region],
         }
         for k, item in enumerate(context.local, start=1):
-            fields[f"local{k}"] = self.local.format(
-                relation=self.relations[item.relation], head=self.head(features, item.neighbor)
-            )
+            fields[f"local{k}"] = self.local_phrase(features, item)
         return self.kinds[kind].format(**fields)
 
 
@@ -179,13 +258,22 @@ def templates() -> Templates:
     if missing:
         raise KnowledgeError(f"templates.toml lacks the kinds {missing}")
     regions = tuple(doc["regions"][str(r)] for r in range(9))
+    order = doc["order"]
+    missing_dirs = [d for d in ORDER_DIRECTIONS if d not in order["extremes"]]
+    missing_dirs += [d for d in ORDER_DIRECTIONS if d not in order["ordinals"]]
+    if missing_dirs:
+        raise KnowledgeError(f"templates.toml lacks the order phrases for {missing_dirs}")
     return Templates(
         kinds=kinds,
         local=doc["parts"]["local"],
+        between=doc["parts"]["between"],
         noun=doc["parts"]["noun"],
         types=dict(doc["types"]),
         relations=dict(doc["relations"]),
         regions=regions,
+        extremes=dict(order["extremes"]),
+        ordinals=dict(order["ordinals"]),
+        ranks={int(k): v for k, v in order["ranks"].items()},
     )
 
 
@@ -197,7 +285,7 @@ def generate(
     This materialises `Query` objects, so it is meant for small scenes and
     tests; the engine works on the index's arrays directly.
     """
-    from curiobot.core.index import CandidateIndex
+    from curiobot.core.readings.paper import CandidateIndex
 
     index = CandidateIndex(kb, max_level=max_level, use_global=use_global)
     rows, types = index.candidate_rows()

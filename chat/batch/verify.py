@@ -248,7 +248,7 @@ class VerifyingEngine:
         only. Lower levels are tried first: they are cheaper to build and
         easier for a person to answer.
         """
-        from curiobot.core.index import CandidateIndex
+        from curiobot.core.readings.paper import CandidateIndex
 
         kb = self.kb
         i, k = inst

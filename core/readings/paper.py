@@ -1,4 +1,8 @@
-"""The candidate index: every query of Algorithm 1 at levels 1 to 3, kept up to date.
+"""The paper reading: every query of Algorithm 1 at levels 1 to 3, kept up to date.
+
+Regions are the cells of the 3 x 3 grid and relations hold between Delaunay
+neighbours (`curiobot.scenes.relations`), exactly as the paper's Sec. 3.1
+defines them; x counts every object a question's context fits.
 
 Why incremental. At 1,000 objects a turn has about 260,000 level-3
 candidates; regenerating and rescoring them in Python each turn costs over
@@ -600,6 +604,15 @@ class CandidateIndex:
     def mark_failed(self, row: int, type_code: int) -> None:
         self._columns()
         self._failed[row, type_code] = True
+
+    def indescribable(self) -> tuple[int, ...]:
+        """Ids of the unlabeled objects that no candidate with x = 1 names (failures aside)."""
+        self.sync()
+        cols = self._columns()
+        ls = self.kb.ls_mask()
+        named = np.zeros(self.m, dtype=bool)
+        named[cols[0][cols[6] == 1]] = True
+        return tuple(self.kb.ids[j] for j in np.flatnonzero(~ls & ~named))
 
     def type_name(self, type_code: int) -> str:
         return OBJECT if type_code == 0 else self.kb.features[type_code - 1].name

@@ -14,8 +14,8 @@ from curiobot.chat.batch.config import SceneTask
 from curiobot.chat.batch.runner import PreparedScene, initial_objects, prepare
 from curiobot.chat.oracle import Oracle
 from curiobot.core.answer import Answer
-from curiobot.core.index import CandidateIndex
 from curiobot.core.knowledge import KnowledgeBase
+from curiobot.core.readings.paper import CandidateIndex
 from curiobot.scenes.generator import scene_for_seed
 from curiobot.scenes.perception import match_truth, perceive
 from curiobot.scenes.render import render

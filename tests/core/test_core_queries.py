@@ -13,8 +13,8 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from curiobot.core import Answer, KnowledgeBase
-from curiobot.core.index import CandidateIndex
-from curiobot.core.queries import KINDS, generate, templates
+from curiobot.core.queries import PAPER_KINDS, generate, templates
+from curiobot.core.readings.paper import CandidateIndex
 from curiobot.scenes.relations import relations
 
 # Three objects in a row (collinear: the neighbours are A-B and B-C, and every
@@ -157,7 +157,7 @@ def test_every_text_follows_the_grammar_and_uses_spec_phrases() -> None:
     )
     kb = KnowledgeBase.from_scene(truth.scene, features=TFEATURES, knows="red star, green square")
     queries = generate(kb)
-    assert {q.kind for q in queries} >= {k.name for k in KINDS if k.n_self < 2}
+    assert {q.kind for q in queries} >= {k.name for k in PAPER_KINDS if k.n_self < 2}
     for q in queries:
         assert GRAMMAR.match(q.text), q.text
         assert q.text.count(" of the scene") == (q.context.region is not None)
