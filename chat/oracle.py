@@ -12,9 +12,17 @@ The question grammar (docs/architecture.md) is
     What is the <label|color|shape> of the <head>[ <item>[ and <item>]...]?
 
 where a head is color adjectives then a noun ("object", a shape name, or an
-object label) and an item is one of SPEC's nine global phrases or a relation
-phrase followed by "the <head>" of a neighbor. Its words live in
-chat/data/oracle.toml, with the reply phrasings.
+object label), possibly with an order word ("the leftmost red object", "the
+second object from the top"), and an item is one of the nine global phrases,
+a relation phrase followed by "the <head>" of a landmark ("to the left of",
+"below and to the right of", "closest to"), or "between the <head> and the
+<head>". Its words live in chat/data/oracle.toml, with the reply phrasings.
+
+How the oracle reads a question's context is a panel of person models
+(`chat.readers`). The default is the paper's reading alone, which reproduces
+the paper's experiments; `panel=DEFAULT_PANEL` reads each question as several
+different people would and answers only when all of them pick the same single
+object ("which one?" otherwise).
 
 All randomness (noise, don't-know, guesses, phrasing) comes from the rng
 handed in, so a seeded oracle replies identically on every run.
@@ -33,9 +41,9 @@ from typing import Any, Literal
 
 import numpy as np
 
+from curiobot.chat.readers import PaperReader, PersonModel, SceneGeometry
 from curiobot.scenes.model import Scene, SceneObject
 from curiobot.scenes.palette import DEFAULT_COLORS, EXTENDED_COLORS
-from curiobot.scenes.relations import regions, relations
 from curiobot.scenes.shapes import SHAPES
 
 QuestionType = Literal["object", "color", "shape"]
@@ -72,6 +80,9 @@ class _Grammar:
     types: Mapping[str, str]
     regions: tuple[tuple[str, ...], ...]
     relations: tuple[tuple[tuple[str, ...], str], ...]
+    extremes: Mapping[str, str]
+    ordinals: Mapping[str, int]
+    order_from: tuple[tuple[tuple[str, ...], str], ...]
 
 
 @dataclass(frozen=True, slots=True)
@@ -150,6 +161,9 @@ def _data() -> _Data:
                 key=lambda pr: -len(pr[0]),
             )
         ),
+        extremes=dict(gram["order"]["extremes"]),
+        ordinals={k: int(v) for k, v in gram["order"]["ordinals"].items()},
+        order_from=tuple((_words(p), d) for p, d in gram["order"]["from"].items()),
     )
     if len(grammar.regions) != 9:
         raise ValueError("oracle.toml [grammar] regions must list the nine global phrases")
@@ -184,11 +198,22 @@ class Description:
     label: str | None = None
 
     def fits(self, obj: SceneObject) -> bool:
+        return self.fits_labels(obj.color, obj.shape)
+
+    def fits_labels(self, color: str, shape: str) -> bool:
         if self.label is not None:
             return False
-        if any(c != obj.color for c in self.colors):
+        if any(c != color for c in self.colors):
             return False
-        return self.shape is None or self.shape == obj.shape
+        return self.shape is None or self.shape == shape
+
+
+@dataclass(frozen=True, slots=True)
+class Order:
+    """An order word of the head: the `rank`-th object from `direction` ("leftmost": 1)."""
+
+    direction: str
+    rank: int
 
 
 @dataclass(frozen=True, slots=True)
@@ -201,11 +226,15 @@ class GlobalItem:
 
 @dataclass(frozen=True, slots=True)
 class LocalItem:
-    """A local context item: "target REL n" for some neighbor n != target fitting `neighbor`."""
+    """A local context item: "target REL n" for some neighbor n != target fitting `neighbor`.
+
+    `other` is the second landmark of "between".
+    """
 
     relation: str
     neighbor: Description
     phrase: str
+    other: Description | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -214,6 +243,7 @@ class Context:
 
     head: Description
     items: tuple[GlobalItem | LocalItem, ...] = ()
+    order: Order | None = None
 
     @property
     def global_items(self) -> tuple[GlobalItem, ...]:
@@ -226,17 +256,32 @@ class Context:
 
 @dataclass(frozen=True, slots=True)
 class Reading:
-    """How the oracle understood a question, and which truth objects fit it."""
+    """How the oracle understood a question, and which truth objects fit it.
+
+    `matches` are the ids every reader of the panel could mean (their union);
+    `readers` the ids each reader resolved it to, in panel order.
+    """
 
     question: str
     type: QuestionType
     context: Context
     matches: tuple[int, ...]
+    readers: tuple[tuple[int, ...], ...] = ()
 
     @property
     def x(self) -> int:
-        """SPEC's x: the number of scene objects that satisfy every context item."""
+        """The number of scene objects that some reader takes the question to mean."""
         return len(self.matches)
+
+    @property
+    def agreed(self) -> int | None:
+        """The one object every reader resolved the question to, else None."""
+        picks = set(self.readers)
+        if len(picks) == 1:
+            (only,) = picks
+            if len(only) == 1:
+                return only[0]
+        return None
 
 
 @dataclass(frozen=True, slots=True)
@@ -318,7 +363,7 @@ class _Reader:
         body = " ".join(words[i:])
         if not _BODY_CHARS.match(body):
             raise self._error("it holds punctuation inside", question)
-        head, i = self._head(words, i, question)
+        (head, order), i = self._head(words, i, question, ordered=True)
         items: list[GlobalItem | LocalItem] = []
         while i < len(words):
             if items:
@@ -327,7 +372,7 @@ class _Reader:
                 i += 1
             item, i = self._item(words, i, question)
             items.append(item)
-        return qtype, Context(head, tuple(items))
+        return qtype, Context(head, tuple(items), order)
 
     def _item_start(self, words: Sequence[str], i: int) -> bool:
         return any(_starts(words, i, p) for p in self.g.regions) or any(
@@ -349,21 +394,59 @@ class _Reader:
                 if j >= len(words) or words[j] != g.the:
                     what = f"{' '.join(phrase)!r} must be followed by 'the <object>'"
                     raise self._error(what, question)
-                neighbor, k = self._head(words, j + 1, question)
+                if rel == "between":
+                    return self._between(words, i, j + 1, question)
+                (neighbor, _), k = self._head(words, j + 1, question)
                 return LocalItem(rel, neighbor, " ".join(words[i:k])), k
         got = " ".join(words[i : i + 4])
         raise self._error(f"{got!r} is neither a scene phrase nor a relation", question)
 
-    def _head(self, words: Sequence[str], i: int, question: str) -> tuple[Description, int]:
-        """Adjectives then a noun, up to the next item (or "and" + item) or the end."""
+    def _between(
+        self, words: Sequence[str], start: int, i: int, question: str
+    ) -> tuple[LocalItem, int]:
+        """ "between the <head> and the <head>": the first head ends at "and the"."""
+        g = self.g
+        j = i
+        while j + 1 < len(words) and not (words[j] == g.joiner and words[j + 1] == g.the):
+            j += 1
+        if j + 1 >= len(words) or j == i:
+            raise self._error("'between' needs 'the <object> and the <object>'", question)
+        first = self._describe(words[i:j], question)
+        (second, _), k = self._head(words, j + 2, question)
+        return LocalItem("between", first, " ".join(words[start:k]), other=second), k
+
+    def _head(
+        self, words: Sequence[str], i: int, question: str, *, ordered: bool = False
+    ) -> tuple[tuple[Description, Order | None], int]:
+        """Adjectives then a noun, up to the next item (or "and" + item) or the end.
+
+        With `ordered` (the target's head), an order word may come first
+        ("leftmost", "second") and, for an ordinal, "from the <side>" after the noun.
+        """
+        g = self.g
+        order: Order | None = None
+        if ordered and i < len(words) and words[i] in g.extremes:
+            order = Order(g.extremes[words[i]], 1)
+            i += 1
+        elif ordered and i < len(words) and words[i] in g.ordinals:
+            order = Order("", g.ordinals[words[i]])
+            i += 1
         j = i
         while j < len(words) and not self._item_start(words, j):
-            if words[j] == self.g.joiner and self._item_start(words, j + 1):
+            if words[j] == g.joiner and self._item_start(words, j + 1):
                 break
+            if order is not None and order.direction == "":
+                side = next((d for p, d in g.order_from if _starts(words, j, p)), None)
+                if side is not None:
+                    head = self._describe(words[i:j], question)
+                    phrase = next(p for p, d in g.order_from if d == side)
+                    return (head, Order(side, order.rank)), j + len(phrase)
             j += 1
         if j == i:
             raise self._error("an object description is missing", question)
-        return self._describe(words[i:j], question), j
+        if order is not None and order.direction == "":
+            raise self._error("an ordinal needs 'from the left|right|top|bottom'", question)
+        return (self._describe(words[i:j], question), order), j
 
     def _describe(self, head: Sequence[str], question: str) -> Description:
         colors: list[str] = []
@@ -465,6 +548,7 @@ class Oracle:
         guess_ambiguous: bool = False,
         natural: bool = True,
         palette: Iterable[str] | None = None,
+        panel: Sequence[PersonModel] | None = None,
     ) -> None:
         for name, p in (("noise", noise), ("dont_know", dont_know)):
             if not 0.0 <= p <= 1.0:
@@ -484,39 +568,22 @@ class Oracle:
         colors = (*data.colors, *self.palette, *(o.color for o in scene.objects))
         self._reader = _Reader(colors, self._shapes)
 
-        # Regions and neighbor relations from the TRUE centroids, computed once.
+        # Regions, relations and sizes from the TRUE scene, computed once.
         self._objects = scene.objects
-        xy = np.array([(o.x, o.y) for o in scene.objects], dtype=float).reshape(-1, 2)
-        self._regions = regions(xy, scene.width, scene.height)
-        # (index, REL) -> indices n with "index REL n".
-        self._related: dict[tuple[int, str], list[int]] = {}
-        for a, rel, b in relations(xy):
-            self._related.setdefault((a, rel), []).append(b)
+        self._geometry = SceneGeometry.of(scene)
+        self.panel: tuple[PersonModel, ...] = tuple(panel) if panel else (PaperReader(),)
 
     # ---------------------------------------------------------------- reading
 
     def read(self, question: str) -> Reading:
-        """Parse a question and find the truth objects it can mean (SPEC's x)."""
+        """Parse a question and find the truth objects each reader of the panel takes it to mean."""
         qtype, context = self._reader.read(question)
-        return Reading(question, qtype, context, self._matches(context))
-
-    def _matches(self, context: Context) -> tuple[int, ...]:
-        objs = self._objects
-        out = []
-        for i, obj in enumerate(objs):
-            if not context.head.fits(obj):
-                continue
-            if all(self._satisfies(i, item) for item in context.items):
-                out.append(obj.id)
-        return tuple(out)
-
-    def _satisfies(self, i: int, item: GlobalItem | LocalItem) -> bool:
-        if isinstance(item, GlobalItem):
-            return int(self._regions[i]) == item.region
-        # relations() never relates an object to itself, so n != i holds here.
-        return any(
-            item.neighbor.fits(self._objects[n]) for n in self._related.get((i, item.relation), ())
+        ids = self._geometry.ids
+        readers = tuple(
+            tuple(ids[i] for i in reader.resolve(context, self._geometry)) for reader in self.panel
         )
+        matches = tuple(sorted({oid for pick in readers for oid in pick}))
+        return Reading(question, qtype, context, matches, readers)
 
     # ---------------------------------------------------------------- answering
 
@@ -530,10 +597,12 @@ class Oracle:
         matches = reading.matches
         if not matches:
             return self._reply("no_match", reading)
-        guessed = len(matches) > 1
+        agreed = reading.agreed
+        guessed = agreed is None
         if guessed and not self.guess_ambiguous:
             return self._reply("ambiguous", reading, count=len(matches))
-        target = matches[int(self.rng.integers(len(matches)))] if guessed else matches[0]
+        target = matches[int(self.rng.integers(len(matches)))] if guessed else agreed
+        assert target is not None
         if self.dont_know > 0 and self.rng.random() < self.dont_know:
             return self._reply("dont_know", reading, target=target, guessed=guessed)
         truth = self.scene.object(target)

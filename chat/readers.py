@@ -1,0 +1,360 @@
+"""Models of how a person reads a question, for the simulated human.
+
+People looking at the picture do not share one reading of "to the left of",
+"in the top left corner" or "the leftmost". The simulated human's panel
+(`chat.oracle.Oracle(panel=...)`) reads every question with several of these
+models and answers only when all of them resolve it to the same single object.
+
+The models are the simulated human's own, written apart from core's readings
+(`curiobot.core.readings`) and with parameters of their own, so that a
+question core believes clear is tested against readers it does not know:
+
+- `PaperReader`: the paper's semantics (Sec. 3.1), exact cells and Delaunay
+  neighbours, and the literal reading of the phrases beyond it (the exact
+  extreme, the exact nearest object);
+- `NearestReader`: takes "REL of X" as the object nearest to X within a cone
+  of the direction, regions as the exact cells, and can measure by outlines
+  instead of centroids (the left edge for "leftmost", the gap for "closest");
+- `GradedReader`: scores every object, angle against distance (spatial
+  templates, Logan & Sadler 1996; the attention vector sum, Regier & Carlson
+  2001), and is unsure when the runner-up scores close to the best.
+
+Every reader works on truth geometry (`SceneGeometry`), never on what the
+robot perceives.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from itertools import product
+from typing import TYPE_CHECKING, Protocol
+
+import numpy as np
+
+from curiobot.scenes.relations import regions, relations
+
+if TYPE_CHECKING:
+    from curiobot.chat.oracle import Context, Description, LocalItem
+    from curiobot.scenes.model import Scene
+
+#: Axis of each direction as the vector landmark -> object (y grows downwards).
+_AXES = {"above": (0.0, -1.0), "below": (0.0, 1.0), "left of": (-1.0, 0.0), "right of": (1.0, 0.0)}
+_DIAGONALS = {
+    "above left of": ("above", "left of"),
+    "above right of": ("above", "right of"),
+    "below left of": ("below", "left of"),
+    "below right of": ("below", "right of"),
+}
+CLOSEST, BETWEEN = "closest to", "between"
+#: Coordinate and sign for each order direction: rank 1 has the smallest sign * coordinate.
+_ORDER = {"left": (0, 1.0), "right": (0, -1.0), "top": (1, 1.0), "bottom": (1, -1.0)}
+
+
+def _axis(relation: str) -> tuple[float, float]:
+    if relation in _AXES:
+        return _AXES[relation]
+    a, b = _DIAGONALS[relation]
+    x, y = _AXES[a][0] + _AXES[b][0], _AXES[a][1] + _AXES[b][1]
+    n = math.hypot(x, y)
+    return (x / n, y / n)
+
+
+@dataclass(frozen=True)
+class SceneGeometry:
+    """What a person sees: every object's place, size, color and shape (truth)."""
+
+    ids: tuple[int, ...]
+    xy: np.ndarray
+    radius: np.ndarray
+    colors: tuple[str, ...]
+    shapes: tuple[str, ...]
+    width: int
+    height: int
+    cells: np.ndarray
+    #: (object index, relation) -> indices n with "object REL n" (the paper's relations).
+    related: dict[tuple[int, str], frozenset[int]] = field(default_factory=dict)
+
+    @classmethod
+    def of(cls, scene: Scene) -> SceneGeometry:
+        xy = np.array([(o.x, o.y) for o in scene.objects], dtype=float).reshape(-1, 2)
+        related: dict[tuple[int, str], set[int]] = {}
+        for a, rel, b in relations(xy):
+            related.setdefault((a, rel), set()).add(b)
+        return cls(
+            ids=tuple(o.id for o in scene.objects),
+            xy=xy,
+            radius=np.array([o.scale for o in scene.objects], dtype=float),
+            colors=tuple(o.color for o in scene.objects),
+            shapes=tuple(o.shape for o in scene.objects),
+            width=scene.width,
+            height=scene.height,
+            cells=regions(xy, scene.width, scene.height),
+            related={k: frozenset(v) for k, v in related.items()},
+        )
+
+    @property
+    def m(self) -> int:
+        return len(self.ids)
+
+    def fitting(self, description: Description) -> list[int]:
+        """Indices of the objects a description fits."""
+        return [i for i in range(self.m) if description.fits_labels(self.colors[i], self.shapes[i])]
+
+    def distances(self, i: int) -> np.ndarray:
+        d = np.hypot(*(self.xy - self.xy[i]).T)
+        d[i] = np.inf
+        return d
+
+    def angles(self, landmark: int, relation: str) -> np.ndarray:
+        """Degrees between each object's direction from the landmark and the relation's axis."""
+        ax, ay = _axis(relation)
+        v = self.xy - self.xy[landmark]
+        d = np.hypot(v[:, 0], v[:, 1])
+        cos = (v[:, 0] * ax + v[:, 1] * ay) / np.where(d > 0, d, 1.0)
+        theta = np.degrees(np.arccos(np.clip(cos, -1.0, 1.0)))
+        theta[landmark] = 180.0
+        return theta
+
+
+class PersonModel(Protocol):
+    """A way of reading a question: which objects a person takes it to mean."""
+
+    name: str
+
+    def resolve(self, context: Context, geo: SceneGeometry) -> tuple[int, ...]:
+        """Indices of the objects this reader could mean (one when sure)."""
+
+
+def _landmark_choices(context: Context, geo: SceneGeometry) -> list[tuple[tuple[int, ...], ...]]:
+    """Every way of picking the landmarks of the local items (one per description)."""
+    per_item: list[list[tuple[int, ...]]] = []
+    for item in context.local_items:
+        firsts = geo.fitting(item.neighbor)
+        if item.other is None:
+            per_item.append([(n,) for n in firsts])
+        else:
+            seconds = geo.fitting(item.other)
+            per_item.append([(a, b) for a in firsts for b in seconds if a != b])
+    return [tuple(choice) for choice in product(*per_item)]
+
+
+def _between(geo: SceneGeometry, a: int, b: int) -> tuple[np.ndarray, np.ndarray]:
+    """(position along a -> b, offset from the line as a fraction of |ab|) of every object."""
+    ab = geo.xy[b] - geo.xy[a]
+    length2 = max(float(ab @ ab), 1e-12)
+    rel = geo.xy - geo.xy[a]
+    u = (rel @ ab) / length2
+    offset = np.abs(rel[:, 0] * ab[1] - rel[:, 1] * ab[0]) / length2
+    return u, offset
+
+
+def _base(context: Context, geo: SceneGeometry, in_region: Callable[[int, int], bool]) -> list[int]:
+    """Objects that fit the head and every global item."""
+    return [
+        i
+        for i in range(geo.m)
+        if context.head.fits_labels(geo.colors[i], geo.shapes[i])
+        and all(in_region(i, g.region) for g in context.global_items)
+    ]
+
+
+def _rank(
+    pool: Sequence[int], geo: SceneGeometry, direction: str, rank: int, outline: bool = False
+) -> list[int]:
+    """The object(s) of `pool` at `rank` from `direction` (exact; ties kept)."""
+    if len(pool) < rank:
+        return []
+    coord, sign = _ORDER[direction]
+    values = {i: sign * geo.xy[i, coord] - (geo.radius[i] if outline else 0.0) for i in pool}
+    ordered = sorted(pool, key=lambda i: values[i])
+    chosen = values[ordered[rank - 1]]
+    return [i for i in pool if math.isclose(values[i], chosen)]
+
+
+@dataclass(frozen=True)
+class PaperReader:
+    """The paper's reading: regions are exact cells, relations Delaunay neighbours within
+    67.5 degrees; a diagonal is both of its relations; superlatives ("closest to",
+    "leftmost") are exact; "between" is a band of `between_band` |AB| about the segment."""
+
+    name: str = "paper"
+    between_band: float = 0.3
+
+    def resolve(self, context: Context, geo: SceneGeometry) -> tuple[int, ...]:
+        base = _base(context, geo, lambda i, r: int(geo.cells[i]) == r)
+        out: set[int] = set()
+        for choice in _landmark_choices(context, geo):
+            used = {n for pick in choice for n in pick}
+            pool = [i for i in base if i not in used]
+            closest: list[tuple[int, ...]] = []
+            for item, pick in zip(context.local_items, choice, strict=True):
+                if item.relation == CLOSEST:
+                    closest.append(pick)
+                else:
+                    pool = [i for i in pool if self._fits(i, item, pick, geo)]
+            for (landmark,) in closest:
+                if pool:
+                    d = geo.distances(landmark)
+                    best = min(d[i] for i in pool)
+                    pool = [i for i in pool if math.isclose(d[i], best)]
+            if context.order is not None:
+                pool = _rank(pool, geo, context.order.direction, context.order.rank)
+            out.update(pool)
+        return tuple(sorted(out))
+
+    def _fits(self, i: int, item: LocalItem, pick: tuple[int, ...], geo: SceneGeometry) -> bool:
+        if item.relation == BETWEEN:
+            u, offset = _between(geo, *pick)
+            return 0.0 < u[i] < 1.0 and offset[i] <= self.between_band
+        rels = _DIAGONALS.get(item.relation, (item.relation,))
+        return all(pick[0] in geo.related.get((i, rel), ()) for rel in rels)
+
+
+@dataclass(frozen=True)
+class NearestReader:
+    """Reads "REL of X" as the object nearest to X within `cone` degrees of the axis
+    (`diagonal_cone` of a diagonal); regions as the exact cells; "between" as the object
+    nearest to the segment's line within a band. With `outline`, extremes and
+    distances are measured by the shapes' outlines (circumradius), not their middles."""
+
+    name: str = "nearest"
+    cone: float = 55.0
+    diagonal_cone: float = 40.0
+    outline: bool = False
+    between_band: float = 0.35
+
+    def resolve(self, context: Context, geo: SceneGeometry) -> tuple[int, ...]:
+        base = _base(context, geo, lambda i, r: int(geo.cells[i]) == r)
+        out: set[int] = set()
+        for choice in _landmark_choices(context, geo):
+            used = {n for pick in choice for n in pick}
+            pool = [i for i in base if i not in used]
+            cost = dict.fromkeys(pool, 0.0)
+            superlative = False
+            for item, pick in zip(context.local_items, choice, strict=True):
+                if item.relation == BETWEEN:
+                    u, offset = _between(geo, *pick)
+                    pool = [i for i in pool if 0.0 < u[i] < 1.0 and offset[i] <= self.between_band]
+                    for i in pool:
+                        cost[i] += float(offset[i])
+                    superlative = True
+                    continue
+                d = self._gaps(geo, pick[0])
+                if item.relation != CLOSEST:
+                    limit = self.diagonal_cone if item.relation in _DIAGONALS else self.cone
+                    theta = geo.angles(pick[0], item.relation)
+                    pool = [i for i in pool if theta[i] <= limit]
+                for i in pool:
+                    cost[i] += float(d[i])
+                superlative = True
+            if context.order is not None:
+                pool = _rank(pool, geo, context.order.direction, context.order.rank, self.outline)
+            elif superlative and pool:
+                best = min(cost[i] for i in pool)
+                pool = [i for i in pool if math.isclose(cost[i], best)]
+            out.update(pool)
+        return tuple(sorted(out))
+
+    def _gaps(self, geo: SceneGeometry, landmark: int) -> np.ndarray:
+        d = geo.distances(landmark)
+        if self.outline:
+            d = np.maximum(d - geo.radius - geo.radius[landmark], 0.0)
+        return d
+
+
+@dataclass(frozen=True)
+class GradedReader:
+    """Scores every object and takes the best, unsure when the runner-up scores at
+    least `unsure` of the best.
+
+    Directions: the angular acceptability, linear from 1 on the axis to 0 at
+    90 degrees, times (d_nearest / d) ** `distance_power`, d_nearest the
+    distance of the nearest object within 90 degrees. Regions: 1 inside the
+    cell, falling to 0 at `region_soft` of the canvas side outside it.
+    "closest to": (d_nearest / d) ** 2. "between": falls from 1 on the segment
+    to 0 at `between_band` |AB| from it. Extremes: exp(-lag / (`order_soft` side)),
+    lag the distance behind the extreme object; ordinals are counted exactly.
+    """
+
+    name: str = "graded"
+    distance_power: float = 0.5
+    unsure: float = 0.8
+    region_soft: float = 0.05
+    between_band: float = 0.4
+    order_soft: float = 0.03
+
+    def resolve(self, context: Context, geo: SceneGeometry) -> tuple[int, ...]:
+        head = [i for i in range(geo.m) if context.head.fits_labels(geo.colors[i], geo.shapes[i])]
+        best_of: dict[int, float] = {}
+        for choice in _landmark_choices(context, geo):
+            used = {n for pick in choice for n in pick}
+            pool = [i for i in head if i not in used]
+            score = dict.fromkeys(pool, 1.0)
+            for g in context.global_items:
+                for i in pool:
+                    score[i] *= self._region(geo, i, g.region)
+            for item, pick in zip(context.local_items, choice, strict=True):
+                part = self._local(geo, item, pick, pool)
+                for i in pool:
+                    score[i] *= part[i]
+            if context.order is not None:
+                # Order among the objects this reader takes to fit the rest.
+                top = max(score.values(), default=0.0)
+                scope = [i for i in pool if top > 0 and score[i] >= 0.5 * top]
+                self._order(geo, context.order.direction, context.order.rank, scope, score)
+            for i, s in score.items():
+                best_of[i] = max(best_of.get(i, 0.0), s)
+        if not best_of:
+            return ()
+        best = max(best_of.values())
+        if best <= 0.0:
+            return ()
+        return tuple(sorted(i for i, s in best_of.items() if s >= self.unsure * best))
+
+    def _region(self, geo: SceneGeometry, i: int, region: int) -> float:
+        row, col = divmod(region, 3)
+        x, y = geo.xy[i]
+        dx = max(col * geo.width / 3 - x, x - (col + 1) * geo.width / 3, 0.0) / geo.width
+        dy = max(row * geo.height / 3 - y, y - (row + 1) * geo.height / 3, 0.0) / geo.height
+        return max(0.0, 1.0 - max(dx, dy) / self.region_soft)
+
+    def _local(
+        self, geo: SceneGeometry, item: LocalItem, pick: tuple[int, ...], pool: list[int]
+    ) -> np.ndarray:
+        if item.relation == BETWEEN:
+            u, offset = _between(geo, *pick)
+            inside = (u >= 0.0) & (u <= 1.0)
+            return np.where(inside, np.clip(1.0 - offset / self.between_band, 0.0, None), 0.0)
+        d = geo.distances(pick[0])
+        if item.relation == CLOSEST:
+            near = min((d[i] for i in pool), default=np.inf)
+            return (near / d) ** 2
+        theta = geo.angles(pick[0], item.relation)
+        accept = np.clip(1.0 - theta / 90.0, 0.0, None)
+        near = min((d[i] for i in range(geo.m) if accept[i] > 0), default=np.inf)
+        return accept * (near / d) ** self.distance_power
+
+    def _order(
+        self, geo: SceneGeometry, direction: str, rank: int, scope: list[int], score: dict
+    ) -> None:
+        """Weigh each object by its place in the order among `scope`; objects outside
+        the scope drop out."""
+        if rank > 1:
+            keep = set(_rank(scope, geo, direction, rank))
+            for i in score:
+                score[i] *= 1.0 if i in keep else 0.0
+            return
+        coord, sign = _ORDER[direction]
+        side = geo.width if coord == 0 else geo.height
+        inside = set(scope)
+        extreme = min((sign * geo.xy[i, coord] for i in scope), default=0.0)
+        for i in score:
+            lag = max(0.0, sign * geo.xy[i, coord] - extreme)
+            score[i] *= math.exp(-lag / (self.order_soft * side)) if i in inside else 0.0
+
+
+#: The simulated human's default panel: the paper's reading, a nearest-in-direction
+#: reader and a graded reader.
+DEFAULT_PANEL: tuple[PersonModel, ...] = (PaperReader(), NearestReader(), GradedReader())
