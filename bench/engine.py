@@ -6,9 +6,11 @@ shapes), gives the robot four objects' labels, and runs the proposed strategy
 with a ground-truth answerer: a question whose context fits exactly one object
 is answered, any other fails as "which one?". It times `tell` + the next `ask`
 after each answer, and prints the median, plus the candidate count and the
-peak traced memory of the 1,000-object run.
+peak traced memory of the 1,000-object run. `--semantics human` runs the
+human reading (every candidate there has x = 1), and reports its start-up too.
 
     /work/venv/bin/python bench/engine.py [--sizes 30,100,300,1000] [--scenes 3]
+        [--semantics paper|human]
 """
 
 from __future__ import annotations
@@ -57,7 +59,7 @@ def synthetic(m: int, seed: int) -> tuple[PerceivedScene, dict[int, tuple[str, s
     return PerceivedScene(width, height, tuple(objs)), truth
 
 
-def run(m: int, seed: int) -> tuple[list[float], int, int]:
+def run(m: int, seed: int, semantics: str = "paper") -> tuple[list[float], int, int, float]:
     scene, truth = synthetic(m, seed)
     rng = np.random.default_rng(seed + 1)
     known = {
@@ -65,10 +67,13 @@ def run(m: int, seed: int) -> tuple[list[float], int, int]:
         for k in rng.choice(m, size=4, replace=False)
     }
     kb = KnowledgeBase.from_scene(scene, known_objects=known)
-    engine = Engine(kb, "proposed", seed=seed, max_level=3)
+    _ = kb.relations  # the scene's Delaunay graph, not the engine's: outside the timings
+    t0 = time.perf_counter()
+    engine = Engine(kb, "proposed", seed=seed, max_level=3, reading=semantics)
+    sel = engine.ask()
+    startup = time.perf_counter() - t0
     times: list[float] = []
     candidates = 0
-    sel = engine.ask()
     while sel is not None:
         candidates = max(candidates, sel.candidates)
         q = sel.query
@@ -85,29 +90,36 @@ def run(m: int, seed: int) -> tuple[list[float], int, int]:
         else:
             engine.fail("ambiguous")
             sel = engine.ask()
-    return times, candidates, engine.questions
+    return times, candidates, engine.questions, startup
 
 
 def main() -> None:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--sizes", default="30,100,300,1000")
     ap.add_argument("--scenes", type=int, default=3)
+    ap.add_argument("--semantics", choices=("paper", "human"), default="paper")
     args = ap.parse_args()
     canonical_shape_descriptor("star")  # warm perception's cache outside the timings
-    print(f"{'objects':>8} {'median ms':>10} {'p90 ms':>8} {'answers':>8} {'max cand':>9}")
+    print(f"reading: {args.semantics}")
+    header = f"{'objects':>8} {'median ms':>10} {'p90 ms':>8} {'answers':>8} {'max cand':>9}"
+    print(header + f" {'start ms':>9}")
     for m in (int(s) for s in args.sizes.split(",")):
         times: list[float] = []
+        starts: list[float] = []
         cand = 0
         for seed in range(args.scenes):
-            t, c, _ = run(m, seed)
+            t, c, _, start = run(m, seed, args.semantics)
             times += t
+            starts.append(1000 * start)
             cand = max(cand, c)
         ms = sorted(1000 * t for t in times)
-        p90 = ms[int(0.9 * (len(ms) - 1))]
-        print(f"{m:>8} {statistics.median(ms):>10.2f} {p90:>8.2f} {len(ms):>8} {cand:>9}")
+        p90 = ms[int(0.9 * (len(ms) - 1))] if ms else float("nan")
+        med = statistics.median(ms) if ms else float("nan")
+        row = f"{m:>8} {med:>10.2f} {p90:>8.2f} {len(ms):>8} {cand:>9}"
+        print(row + f" {statistics.median(starts):>9.1f}")
     if "1000" in args.sizes.split(","):
         tracemalloc.start()
-        run(1000, 0)
+        run(1000, 0, args.semantics)
         _, peak = tracemalloc.get_traced_memory()
         tracemalloc.stop()
         print(f"peak traced memory at 1000 objects: {peak / 2**20:.1f} MiB")

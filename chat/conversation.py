@@ -91,6 +91,8 @@ class QuestionRecord:
     knowledge: float
     asked_at: float
     latency: float | None
+    #: The reading of context the question was chosen under ("paper" or "human").
+    semantics: str = "paper"
 
     def to_json(self, *, scores: bool = True) -> dict[str, Any]:
         q = self.selection.query
@@ -102,6 +104,7 @@ class QuestionRecord:
             "context": q.context.to_json(),
             "level": q.level,
             "matches": q.matches,
+            "semantics": self.semantics,
         }
         if scores:
             doc |= {
@@ -296,8 +299,10 @@ class Conversation:
             while not self.quit_requested:
                 selection = self.engine.ask(target=reask_target)
                 if selection is None and reask_target is not None:
+                    # No other question about that object (the human reading bars
+                    # every wording of a failed question): move on to another.
                     selection = self.engine.ask()
-                reask = reask_target is not None and selection is not None
+                reask = selection is not None and selection.query.target == reask_target
                 reask_target = None
                 if selection is None:
                     break
@@ -308,6 +313,10 @@ class Conversation:
                     reask_target = selection.query.target
         except KeyboardInterrupt:
             self.quit_requested = True
+        if not self.quit_requested and self.engine.stop_reason == "no_candidates":
+            stuck = self.engine.indescribable()
+            if stuck:
+                self.say("indescribable", phrases.indescribable(len(stuck)))
         summary = self._summary(started)
         self.say("summary", phrases.summary_line(summary))
         for obs in self.observers:
@@ -456,6 +465,7 @@ class Conversation:
             knowledge=self.engine.kb.percent,
             asked_at=asked_at,
             latency=None if reply is None else now - asked_at,
+            semantics=self.engine.reading,
         )
         self.records.append(record)
         for obs in self.observers:

@@ -105,6 +105,11 @@ def summary_line(summary: Summary) -> str:
     return text
 
 
+def indescribable(n: int) -> str:
+    """Why the robot stops with objects left: no clear question names them."""
+    return line("indescribable_one") if n == 1 else line("indescribable_many", n=n)
+
+
 def undone(kb: KnowledgeBase) -> str:
     return line("undone", percent=percent(kb.percent))
 

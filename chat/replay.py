@@ -137,6 +137,7 @@ def _options(transcript: Transcript, header: dict[str, str], kb: Path | None) ->
             kb=kb,
             max_level=int(header["max-level"]),
             reask=header["reask"] == "on",
+            semantics=header["semantics"],
             **kwargs,  # type: ignore[arg-type]
         )
     except UsageError as exc:
@@ -159,7 +160,13 @@ def _session(
         memory = read_knowledge_file(kb_path) if kb_path is not None else None
         scene = load_scene_for_chat(options)
         kb = KnowledgeBase.from_scene(scene.perceived, knows=options.knows, memory=memory)
-        engine = Engine(kb, options.strategy, seed=int(header["seed"]), max_level=options.max_level)
+        engine = Engine(
+            kb,
+            options.strategy,
+            seed=int(header["seed"]),
+            max_level=options.max_level,
+            reading=options.semantics,
+        )
     except (SceneError, KnowledgeError) as exc:
         raise TranscriptError(f"{transcript.path}:1: {exc}") from None
     robot = Robot(engine)
@@ -244,6 +251,7 @@ def _header_for(context: SessionContext) -> dict[str, str]:
         "seed": str(context.scene.seed),
         "reask": "on" if options.reask else "off",
         "max-level": str(options.max_level),
+        "semantics": options.semantics,
     }
 
 

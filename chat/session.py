@@ -58,6 +58,8 @@ class ChatOptions:
     seed: int | None = None
     knows: str = DEFAULT_KNOWS
     strategy: str = "proposed"
+    #: The reading of context (core.readings): "human" asks only clear questions.
+    semantics: str = "human"
     kb: Path | None = None
     log: Path | None = None
     oracle: bool = False
@@ -94,6 +96,7 @@ class ChatOptions:
             seed=args.seed,
             knows=args.knows,
             strategy=args.strategy,
+            semantics=args.semantics,
             kb=path(args.kb),
             log=path(args.log),
             oracle=args.oracle,
@@ -245,7 +248,13 @@ def build_session(
     kb = _knowledge_base(scene.perceived, options.knows, memory)
     from curiobot.core.engine import Engine
 
-    engine = Engine(kb, options.strategy, seed=scene.seed, max_level=options.max_level)
+    engine = Engine(
+        kb,
+        options.strategy,
+        seed=scene.seed,
+        max_level=options.max_level,
+        reading=options.semantics,
+    )
     from curiobot.nlu import load_parser
 
     parser = BackgroundParser(load_parser)
@@ -398,10 +407,13 @@ def _human(
         import numpy as np
 
         from curiobot.chat.oracle import Oracle
+        from curiobot.chat.readers import DEFAULT_PANEL
 
         assert scene.truth is not None  # ChatOptions refuses --oracle with --image
         pace = options.pace if options.pace is not None else (ORACLE_PACE if interactive else 0.0)
-        oracle = Oracle(scene.truth, np.random.default_rng(scene.seed))
+        # Under the human reading the demo's human reads as a panel of people would.
+        panel = DEFAULT_PANEL if options.semantics == "human" else None
+        oracle = Oracle(scene.truth, np.random.default_rng(scene.seed), panel=panel)
         return humans.OracleHuman(oracle, delay=pace, notice=display.notice)
     if not interactive:
         return humans.PipedHuman(stdin, notice=display.notice)

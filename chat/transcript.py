@@ -25,6 +25,7 @@ HEADER_DEFAULTS: dict[str, str] = {
     "seed": "0",
     "reask": "on",
     "max-level": "3",
+    "semantics": "human",
     "kb": "",
     "kb-start": "",
 }
@@ -101,7 +102,7 @@ _ASKED = re.compile(r"^asked\s*(?P<op>>=|<=|==|=|>|<)?\s*(?P<n>\d+)(?:\s+questio
 _RESTART = re.compile(r"^restart(?:\s*:\s*(?P<text>.*))?$")
 _MODES = {":": "exact", "~": "contains", "/": "regex", "!": "not"}
 #: Header keys a restart may change (the knowledge file always carries over).
-RESTART_KEYS = ("scene", "knows", "strategy", "seed", "reask", "max-level")
+RESTART_KEYS = ("scene", "knows", "strategy", "seed", "reask", "max-level", "semantics")
 
 
 def parse_transcript(path: str | Path, text: str | None = None) -> Transcript:
@@ -145,6 +146,9 @@ def parse_transcript(path: str | Path, text: str | None = None) -> Transcript:
     if header["reask"] not in ("on", "off"):
         line = header_lines.get("reask", 1)
         raise TranscriptError(f"{p}:{line}: 'reask:' must be on or off")
+    if header["semantics"] not in ("human", "paper"):
+        line = header_lines.get("semantics", 1)
+        raise TranscriptError(f"{p}:{line}: 'semantics:' must be human or paper")
     return Transcript(p, header, header_lines, tuple(steps))
 
 

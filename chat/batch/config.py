@@ -60,10 +60,20 @@ class BatchConfig:
     reask: bool = False
     max_level: int = 3
     verify: bool = False
+    #: The reading of context (core.readings): "paper" reproduces the paper.
+    semantics: str = "paper"
+    #: The simulated human reads with a panel of person models (chat.readers)
+    #: instead of the paper's reading alone; None: with the human reading only.
+    panel: bool | None = None
+
+    @property
+    def uses_panel(self) -> bool:
+        return self.semantics == "human" if self.panel is None else self.panel
 
     def to_json(self) -> dict[str, Any]:
         doc = asdict(self)
         doc["strategies"] = list(self.strategies)
+        doc["panel"] = self.uses_panel
         return doc
 
 

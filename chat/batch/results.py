@@ -80,6 +80,11 @@ class RunResult:
     verifications: int = 0
     relabeled: int = 0
     unverified: int = 0
+    #: Human reading only (None otherwise, and left out of results.json): the truth
+    #: ids of the objects still unlabeled at the end that no clear question could
+    #: name, and the lower bound over the objects some clear question can name.
+    indescribable: tuple[int, ...] | None = None
+    describable_bound: int | None = None
 
     @property
     def ratio(self) -> float | None:
@@ -93,7 +98,7 @@ class RunResult:
         return self.questions - self.ambiguous
 
     def to_json(self) -> dict[str, Any]:
-        return {
+        doc: dict[str, Any] = {
             "scene": self.scene,
             "scene_seed": self.scene_seed,
             "objects": self.objects,
@@ -111,8 +116,12 @@ class RunResult:
             "verifications": self.verifications,
             "relabeled": self.relabeled,
             "unverified": self.unverified,
-            "curve": [round(v, CURVE_DECIMALS) for v in self.curve],
         }
+        if self.indescribable is not None:
+            doc["indescribable"] = list(self.indescribable)
+            doc["describable_bound"] = self.describable_bound
+        doc["curve"] = [round(v, CURVE_DECIMALS) for v in self.curve]
+        return doc
 
     @classmethod
     def from_json(cls, doc: Mapping[str, Any]) -> RunResult:
@@ -135,6 +144,12 @@ class RunResult:
             verifications=int(doc.get("verifications", 0)),
             relabeled=int(doc.get("relabeled", 0)),
             unverified=int(doc.get("unverified", 0)),
+            indescribable=None
+            if doc.get("indescribable") is None
+            else tuple(int(v) for v in doc["indescribable"]),
+            describable_bound=None
+            if doc.get("describable_bound") is None
+            else int(doc["describable_bound"]),
         )
 
 

@@ -216,6 +216,7 @@ def play(
     human from the truth scene instead of the configured oracle.
     """
     from curiobot.chat.oracle import Oracle
+    from curiobot.chat.readers import DEFAULT_PANEL
     from curiobot.core.bound import lower_bound
     from curiobot.core.engine import Engine
 
@@ -223,7 +224,15 @@ def play(
     kb = initial_kb(prepared, config)
     initial = InitialKnowledge.from_summary(kb.initial_summary())
     bound = lower_bound(kb)
-    engine: Any = Engine(kb, strategy, seed=task.seed, max_level=config.max_level)
+    engine: Any = Engine(
+        kb, strategy, seed=task.seed, max_level=config.max_level, reading=config.semantics
+    )
+    describable = None
+    if config.semantics == "human":
+        from curiobot.core.readings.human import describable_objects
+
+        describable = describable_objects(kb)
+        bound_describable = lower_bound(kb, objects=describable)
     name = strategy if isinstance(strategy, str) else engine.strategy_name
     verifier = None
     if config.verify:
@@ -241,6 +250,7 @@ def play(
             noise=config.noise,
             dont_know=config.dont_know,
             guess_ambiguous=config.guess_ambiguous,
+            panel=DEFAULT_PANEL if config.uses_panel else None,
         )
         speaker = OracleHuman(oracle, structured=config.structured)
     else:
@@ -274,6 +284,10 @@ def play(
         verifications=0 if verifier is None else verifier.posed,
         relabeled=0 if verifier is None else verifier.relabeled,
         unverified=0 if verifier is None else verifier.unverified,
+        indescribable=None
+        if describable is None
+        else tuple(sorted(prepared.to_truth[i] for i in engine.indescribable())),
+        describable_bound=None if describable is None else bound_describable,
     )
     return Played(result, kb, speaker, tuple(collector.records), summary)
 

@@ -111,6 +111,19 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
         help="confirm every learned label with a second answer "
         "(auto: on when --noise or --guess-ambiguous is given)",
     )  # fmt: skip
+    p.add_argument(
+        "--semantics",
+        choices=("paper", "human"),
+        default="paper",
+        help="reading of context: paper (default, the paper's) or human (clear only)",
+    )
+    p.add_argument(
+        "--panel",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="the simulated human reads as a panel of three person models "
+        "(default: with --semantics human)",
+    )
     p.add_argument("--max-level", type=int, choices=(1, 2, 3), default=3,
                    help="the most context a question may embed (default 3)")  # fmt: skip
     p.add_argument("--log-dir", type=Path, default=None, metavar="DIR",
@@ -158,6 +171,8 @@ def config_from(args: argparse.Namespace):  # -> BatchConfig
         reask=args.reask,
         max_level=args.max_level,
         verify=verify,
+        semantics=args.semantics,
+        panel=args.panel,
     )
 
 

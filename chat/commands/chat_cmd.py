@@ -43,6 +43,13 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     )
     p.add_argument("--strategy", default="proposed", help="question strategy (default proposed)")
     p.add_argument(
+        "--semantics",
+        choices=("human", "paper"),
+        default="human",
+        help="how questions describe objects: human (default; only what a person resolves at "
+        "a glance) or paper (the paper's neighbour graph and 3 x 3 grid)",
+    )
+    p.add_argument(
         "--max-level", type=int, default=3, metavar="N", help="highest question level, 1-3"
     )
     p.add_argument(

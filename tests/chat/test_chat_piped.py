@@ -20,6 +20,7 @@ import pytest
 from chat_driver import QUESTION, PipedChat, chat_env, run_curiobot
 
 from curiobot.chat.oracle import Oracle
+from curiobot.chat.readers import DEFAULT_PANEL
 from curiobot.chat.session import DEFAULT_KNOWS
 from curiobot.core.bound import lower_bound
 from curiobot.core.knowledge import KnowledgeBase
@@ -44,12 +45,17 @@ def _converse(chat: PipedChat, oracle: Oracle, limit: int) -> tuple[list[str], l
     return questions, replies
 
 
-@pytest.mark.parametrize("scene", ["scene12", "scene20"])
-def test_piped_conversation_learns_every_label_correctly(tmp_path: Path, scene: str) -> None:
+@pytest.mark.parametrize(("scene", "semantics"), [("scene12", "human"), ("scene20", "paper")])
+def test_piped_conversation_learns_every_label_correctly(
+    tmp_path: Path, scene: str, semantics: str
+) -> None:
     truth = load_bundled(scene)
-    oracle = Oracle(truth, np.random.default_rng(11))
+    # Under the human reading the simulated human reads as a panel of people would.
+    panel = DEFAULT_PANEL if semantics == "human" else None
+    oracle = Oracle(truth, np.random.default_rng(11), panel=panel)
     kb_path, log_path = tmp_path / "kb.json", tmp_path / "log.jsonl"
     args = ["chat", "--scene", scene, "--kb", str(kb_path), "--log", str(log_path)]
+    args += ["--semantics", semantics]
     chat = PipedChat(args, tmp_path, chat_env(tmp_path / "state"))
     questions, replies = _converse(chat, oracle, limit=10 * len(truth.objects))
     code, err = chat.finish()
@@ -95,6 +101,30 @@ def test_piped_conversation_learns_every_label_correctly(tmp_path: Path, scene: 
         assert kb.label_of(o.id) == f"{t.color} {t.shape}"
 
 
+def test_the_human_reading_stops_and_says_so_when_no_clear_question_is_left(
+    tmp_path: Path,
+) -> None:
+    # scene20 has a dense cluster of one-of-a-kind objects: once the robot has learned
+    # what it can ask clearly, it names how many objects it cannot describe and stops.
+    truth = load_bundled("scene20")
+    oracle = Oracle(truth, np.random.default_rng(11), panel=DEFAULT_PANEL)
+    log_path = tmp_path / "log.jsonl"
+    chat = PipedChat(
+        ["chat", "--scene", "scene20", "--log", str(log_path)],
+        tmp_path,
+        chat_env(tmp_path / "state"),
+    )
+    questions, _ = _converse(chat, oracle, limit=200)
+    code, err = chat.finish()
+    assert code == 0, err
+    stop = [line for line in chat.lines if line.startswith("I can't find words for ")]
+    assert len(stop) == 1 and "objects" in stop[0]
+    assert all(oracle.read(q).agreed is not None for q in questions)
+    rows = [json.loads(line) for line in log_path.read_text().splitlines()]
+    assert {r["outcome"] for r in rows} == {"answered"}
+    assert {r["semantics"] for r in rows} == {"human"} and {r["matches"] for r in rows} == {1}
+
+
 def test_piped_replies_the_robot_cannot_use_get_help_and_the_question_stands(
     tmp_path: Path,
 ) -> None:
@@ -131,7 +161,8 @@ def test_piped_replies_the_robot_cannot_use_get_help_and_the_question_stands(
 
 def test_dont_know_and_which_one_are_failed_questions(tmp_path: Path) -> None:
     log = tmp_path / "log.jsonl"
-    chat = PipedChat(["chat", "--log", str(log)], tmp_path, chat_env(tmp_path / "state"))
+    args = ["chat", "--log", str(log), "--semantics", "paper"]
+    chat = PipedChat(args, tmp_path, chat_env(tmp_path / "state"))
     first = chat.question()
     chat.send("no idea")
     second = chat.question()
@@ -146,6 +177,28 @@ def test_dont_know_and_which_one_are_failed_questions(tmp_path: Path) -> None:
     assert [r["outcome"] for r in rows] == ["dont_know", "ambiguous", "quit"]
     assert rows[2]["reask"] is True and rows[2]["target"] == rows[1]["target"]
     assert rows[2]["question"] == third and rows[2]["matches"] <= rows[1]["matches"]
+
+
+def test_under_the_human_reading_which_one_bars_every_question_about_that_object(
+    tmp_path: Path,
+) -> None:
+    log = tmp_path / "log.jsonl"
+    chat = PipedChat(["chat", "--log", str(log)], tmp_path, chat_env(tmp_path / "state"))
+    chat.question()
+    chat.send("which one?")
+    chat.until(lambda s: s == "OK, that question was not clear enough.")
+    chat.question()
+    chat.send("no idea")
+    chat.question()
+    chat.close_input()
+    code, _ = chat.finish()
+    assert code == 0
+    assert "Let me put that another way." not in chat.lines
+    rows = [json.loads(line) for line in log.read_text().splitlines()]
+    assert [r["outcome"] for r in rows] == ["ambiguous", "dont_know", "quit"]
+    # Each failed question bars its object, whatever the wording, until something is learned.
+    assert len({r["target"] for r in rows}) == 3
+    assert not any(r["reask"] for r in rows)
 
 
 def test_commands_in_piped_mode(tmp_path: Path) -> None:

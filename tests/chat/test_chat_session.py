@@ -79,10 +79,18 @@ def test_max_level_1_asks_only_level_1_questions(tmp_path: Path) -> None:
 
 
 def test_no_reask_moves_on_after_which_one(tmp_path: Path) -> None:
-    _, _, reasked = _run(["which one?", "/quit"], tmp_path)
-    _, _, moved_on = _run(["which one?", "/quit"], tmp_path, reask=False)
-    assert reasked[1].reask is True
+    # The paper reading can rephrase a question about the same object; the human
+    # reading bars every question about it, so there the chat moves on either way.
+    _, _, reasked = _run(["which one?", "/quit"], tmp_path, semantics="paper")
+    _, _, moved_on = _run(["which one?", "/quit"], tmp_path, reask=False, semantics="paper")
+    _, _, human = _run(["which one?", "/quit"], tmp_path)
+    assert (
+        reasked[1].reask is True
+        and reasked[1].selection.query.target == reasked[0].selection.query.target
+    )
     assert moved_on[1].reask is False
+    assert human[1].reask is False
+    assert human[1].selection.query.target != human[0].selection.query.target
 
 
 def test_study_mode_log_rows(tmp_path: Path) -> None:
