@@ -95,3 +95,108 @@ def mismatches(row: Row, got: dict[str, object]) -> list[str]:
         **{flag: flag in row.flags for flag in FLAGS},
     }
     return [f"{k}: want {v!r}, got {got[k]!r}" for k, v in want.items() if got[k] != v]
+
+
+# --------------------------------------------------------------------------- repairs.tsv
+
+REPAIR_COLUMNS = ("expect", "question", "reply", "intent", "color", "shape", "object", "extras")
+
+
+@dataclass(frozen=True)
+class RepairRow:
+    """One reply of repairs.tsv, with the question it answers and the extras it must show."""
+
+    source: str
+    expect: str | None
+    question: str | None
+    reply: str
+    intent: str
+    color: str | None
+    shape: str | None
+    object: str | None
+    negated: frozenset[str] | None  # None: not checked
+    unconfirmed: frozenset[tuple[str, str]]  # (kind, label)
+    choices: frozenset[tuple[str, frozenset[str]]]  # (kind, candidates)
+    polarity: str | None  # "yes" / "no"; None: not checked
+
+
+def read_repairs(name: str = "repairs.tsv") -> list[RepairRow]:
+    path = HERE / name
+    rows: list[RepairRow] = []
+    header_seen = False
+    for number, line in enumerate(path.read_text(encoding="utf-8").splitlines(), start=1):
+        if not line.strip() or line.startswith("#"):
+            continue
+        cells = line.split("\t")
+        if not header_seen:
+            if tuple(cells) != REPAIR_COLUMNS:
+                raise ValueError(f"{name}:{number}: header must be {' '.join(REPAIR_COLUMNS)}")
+            header_seen = True
+            continue
+        if len(cells) != len(REPAIR_COLUMNS):
+            raise ValueError(f"{name}:{number}: expected {len(REPAIR_COLUMNS)} cells")
+        expect, question, reply, intent, color, shape, obj, extras = cells
+        negated: frozenset[str] | None = None
+        unconfirmed: set[tuple[str, str]] = set()
+        choices: set[tuple[str, frozenset[str]]] = set()
+        polarity: str | None = None
+        for extra in [] if extras == "-" else extras.split(";"):
+            key, _, value = extra.partition(":")
+            if key == "neg":
+                negated = frozenset(value.split(","))
+            elif key == "ask":
+                kind, _, label = value.partition("=")
+                unconfirmed.add((kind, label))
+            elif key == "choose":
+                kind, _, labels = value.partition("=")
+                choices.add((kind, frozenset(labels.split("|"))))
+            elif key in ("yes", "no") and not value:
+                polarity = key
+            else:
+                raise ValueError(f"{name}:{number}: unknown extra {extra!r}")
+        rows.append(
+            RepairRow(
+                source=f"{name}:{number}",
+                expect=_null(expect),
+                question=_null(question),
+                reply=reply,
+                intent=intent,
+                color=_null(color),
+                shape=_null(shape),
+                object=_null(obj),
+                negated=negated,
+                unconfirmed=frozenset(unconfirmed),
+                choices=frozenset(choices),
+                polarity=polarity,
+            )
+        )
+    return rows
+
+
+def repair_mismatches(row: RepairRow, got: dict[str, object]) -> list[str]:
+    """What differs between a repairs.tsv row and a parse's JSON, as readable lines."""
+    out = [
+        f"{k}: want {v!r}, got {got.get(k)!r}"
+        for k, v in (
+            ("intent", row.intent),
+            ("color", row.color),
+            ("shape", row.shape),
+            ("object", row.object),
+        )
+        if got.get(k) != v
+    ]
+    negated = got.get("negated") or {}
+    flat = {label for labels in negated.values() for label in labels} if isinstance(negated, dict) else set()
+    if row.negated is not None and flat != row.negated:
+        out.append(f"negated: want {sorted(row.negated)}, got {sorted(flat)}")
+    unconfirmed = got.get("unconfirmed") or {}
+    have_u = {(k, v) for k, vs in unconfirmed.items() for v in vs} if isinstance(unconfirmed, dict) else set()
+    if have_u != row.unconfirmed:
+        out.append(f"unconfirmed: want {sorted(row.unconfirmed)}, got {sorted(have_u)}")
+    choices = got.get("choices") or {}
+    have_c = {(k, frozenset(vs)) for k, vs in choices.items() if vs} if isinstance(choices, dict) else set()
+    if have_c != row.choices:
+        out.append(f"choices: want {sorted(map(str, row.choices))}, got {sorted(map(str, have_c))}")
+    if row.polarity is not None and got.get("polarity") != row.polarity:
+        out.append(f"polarity: want {row.polarity!r}, got {got.get('polarity')!r}")
+    return out
