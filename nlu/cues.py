@@ -2,13 +2,17 @@
 
 They live in nlu/data/cues.toml, one list per role, so that a new way of
 saying "I don't know" is a data change. This module only loads and checks
-them; nlu/matching.py turns them into spaCy patterns.
+them; nlu/pipeline.py turns them into spaCy patterns. A phrase may name a
+word class ("<can> not <tell>" covers "can't tell" and "couldn't say"),
+which `expand` spells out.
 """
 
 from __future__ import annotations
 
+import itertools
+import re
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 
@@ -27,6 +31,8 @@ INTENT_ROLES: tuple[str, ...] = (
 
 #: Every role a matched phrase can have. "frame" and "modifier" phrases
 #: carry no meaning of their own; they only make room for an answer.
+#: "relation" phrases introduce a landmark ("below the cross"); "meta" nouns
+#: are about the conversation ("good question", "the screen").
 ROLES: tuple[str, ...] = (
     *INTENT_ROLES,
     "hedge",
@@ -36,7 +42,15 @@ ROLES: tuple[str, ...] = (
     "break",
     "frame",
     "modifier",
+    "relation",
+    "meta",
 )
+
+#: Roles whose cues never negate, whatever words they hold: they say how sure
+#: the human is or what they want ("not sure", "can't tell", "don't understand").
+NON_NEGATING_ROLES = frozenset({"dont_know", "help", "clarify", "quit", "chitchat"})
+
+_CLASS = re.compile(r"<([a-z_]+)>")
 
 
 @dataclass(frozen=True)
@@ -47,9 +61,38 @@ class CueBook:
     thinking: frozenset[str]  # verbs after which an assertion stays negated
     quantifiers: tuple[str, ...]  # what "<num>" stands for, besides numerals
     norms: Mapping[str, str]  # token spelling -> normal form
+    classes: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # "<name>" -> words
+    fillers: frozenset[str] = frozenset()  # adverbs that may stand inside any phrase
+    negation_words: frozenset[str] = frozenset()  # words that make a cue negate
+    negating: frozenset[str] = frozenset()  # phrases that negate without such a word
 
     def of(self, role: str) -> tuple[str, ...]:
         return self.phrases.get(role, ())
+
+    def expand(self, phrase: str) -> list[str]:
+        """Every spelling of a phrase, its "<class>" names replaced by the class's words."""
+        parts = _CLASS.split(phrase)
+        if len(parts) == 1:
+            return [phrase]
+        options: list[tuple[str, ...]] = []
+        for k, part in enumerate(parts):
+            if k % 2 == 0:
+                options.append((part,))
+            elif part in self.classes:
+                options.append(self.classes[part])
+            elif part == "num":  # numbers are spelled out by the matcher
+                options.append(("<num>",))
+            else:
+                raise LexiconError(f"cues: {phrase!r} names unknown class <{part}>")
+        return ["".join(choice) for choice in itertools.product(*options)]
+
+    def negates(self, role: str, text: str) -> bool:
+        """Whether a matched cue (its role, its normal forms) rejects the labels after it."""
+        if role == "negator":
+            return True
+        if role in NON_NEGATING_ROLES:
+            return False
+        return text in self.negating or any(w in self.negation_words for w in text.split())
 
 
 def _list(table: Mapping[str, object], key: str, where: str) -> tuple[str, ...]:
@@ -84,6 +127,10 @@ def build_cues(data: Mapping[str, object]) -> CueBook:
     phrases["break"] = _list(negation, "breaks", "negation")
     phrases["frame"] = _list(frames, "phrases", "frames")
     phrases["modifier"] = _list(frames, "modifiers", "frames")
+    phrases["relation"] = _list(_section(data, "relations"), "phrases", "relations")
+    phrases["meta"] = _list(_section(data, "meta"), "nouns", "meta")
+    classes_table = _section(data, "classes")
+    classes = {name: _list(classes_table, name, "classes") for name in classes_table}
     norms = _section(data, "norms")
     if not all(isinstance(v, str) for v in norms.values()):
         raise LexiconError("cues: [norms] values must be strings")
@@ -92,6 +139,10 @@ def build_cues(data: Mapping[str, object]) -> CueBook:
         thinking=frozenset(_list(negation, "thinking", "negation")),
         quantifiers=_list(_section(data, "numbers"), "quantifiers", "numbers"),
         norms=MappingProxyType({k.lower(): str(v) for k, v in norms.items()}),
+        classes=MappingProxyType(classes),
+        fillers=frozenset(_list(_section(data, "fillers"), "words", "fillers")),
+        negation_words=frozenset(_list(negation, "words", "negation")),
+        negating=frozenset(_list(negation, "phrases", "negation")),
     )
 
 

@@ -7,7 +7,9 @@ matches "stay" and "oval" matches "over". Here the rules are stricter:
   "over", "heard", "across", "bed" and "ten" are words, so they never are);
 - words of up to 3 letters get no edits, 4 to 6 letters one, longer ones
   two; a 3-letter word may only gain a missing letter ("blu" -> "blue",
-  "pnk" -> "pink"), never change one;
+  "pnk" -> "pink") or swap two neighbours ("rde" -> "red"), never change one;
+- a 3-letter label is reached by one edit at most ("rde", "redd", "rted"
+  -> "red"), so that the short labels (red, tan, hex) are in the index too;
 - a transposition counts as one edit ("cirlce", "sqaure");
 - the nearest form must be unique: a tie between two labels corrects nothing.
 
@@ -56,6 +58,17 @@ def osa_distance(a: str, b: str, limit: int) -> int:
     return previous[-1] if previous[-1] <= limit else limit + 1
 
 
+def form_bound(length: int) -> int:
+    """How many edits a lexicon form of `length` letters may be from a typed word."""
+    return 1 if length == 3 else edit_bound(length)
+
+
+def _swapped(a: str, b: str) -> bool:
+    """Whether b is a with two neighbouring letters swapped."""
+    diff = [i for i in range(len(a)) if a[i] != b[i]] if len(a) == len(b) else []
+    return len(diff) == 2 and diff[1] == diff[0] + 1 and a[diff[0]] == b[diff[1]] and a[diff[1]] == b[diff[0]]
+
+
 def _deletions(word: str, depth: int) -> set[str]:
     out = {word}
     for k in range(1, min(depth, len(word)) + 1):
@@ -71,28 +84,30 @@ class Corrector:
     index: Mapping[str, frozenset[str]]  # deletion variant -> forms
     labels: Mapping[str, str]  # form -> the label it names
     longest: int  # length of the longest form
+    depth: int = MAX_EDITS  # edits the index reaches
 
     @classmethod
-    def build(cls, labels: Mapping[str, str]) -> Corrector:
-        """Index the one-word forms of `labels` (form -> label)."""
+    def build(cls, labels: Mapping[str, str], depth: int = MAX_EDITS) -> Corrector:
+        """Index the one-word forms of `labels` (form -> label) for up to `depth` edits."""
         index: dict[str, set[str]] = {}
         kept: dict[str, str] = {}
         for form, label in labels.items():
-            if edit_bound(len(form)) == 0:  # "red" or "hex" is never reached by a typo
+            if form_bound(len(form)) == 0:  # "x" or "tv" is never reached by a typo
                 continue
             kept[form] = label
-            for variant in _deletions(form, MAX_EDITS):
+            for variant in _deletions(form, depth):
                 index.setdefault(variant, set()).add(form)
         return cls(
             index=MappingProxyType({k: frozenset(v) for k, v in index.items()}),
             labels=MappingProxyType(kept),
             longest=max(map(len, kept), default=0),
+            depth=depth,
         )
 
     def correct(self, word: str) -> str | None:
         """The form nearest to `word` within the edit bound, if all nearest forms agree."""
-        bound = edit_bound(len(word))
-        short = len(word) == 3  # one insertion only: "blu" -> "blue"
+        bound = min(edit_bound(len(word)), self.depth)
+        short = len(word) == 3  # one insertion ("blu" -> "blue") or a swap ("rde" -> "red")
         if short:
             bound = 1
         if bound == 0 or len(word) > self.longest + bound:
@@ -103,9 +118,9 @@ class Corrector:
         best: list[str] = []
         best_distance = bound + 1
         for form in sorted(candidates):
-            if short and len(form) != 4:
+            if short and not (len(form) == 4 or (len(form) == 3 and _swapped(word, form))):
                 continue
-            limit = min(bound, edit_bound(len(form)))
+            limit = min(bound, form_bound(len(form)))
             distance = osa_distance(word, form, limit)
             if distance > limit:
                 continue

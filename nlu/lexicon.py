@@ -4,19 +4,22 @@ The vocabulary is data (nlu/data/lexicon.toml), so that adding a color or a
 synonym never means touching the parser. Every surface form a reply may use
 ("gray", "plus sign", "crosses", "pale blue") maps to one `Term` holding the
 canonical label the rest of curiobot sees ("grey", "cross", "light blue").
+A few everyday names stand for more than one shape ("diamond": a square or a
+parallelogram); they are `choice` terms, whose candidates the robot asks
+about instead of guessing.
 """
 
 from __future__ import annotations
 
 import tomllib
 from collections.abc import Iterable, Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
 from typing import Literal
 
-Kind = Literal["color", "shape", "intensifier"]
+Kind = Literal["color", "shape", "intensifier", "choice"]
 
 
 class LexiconError(ValueError):
@@ -29,7 +32,7 @@ class Term:
 
     form: str  # normalized: lowercase words joined by single spaces
     kind: Kind
-    label: str  # canonical label ("" for intensifiers)
+    label: str  # canonical label ("" for intensifiers; the singular form for choices)
 
 
 def normalize_phrase(text: str) -> str:
@@ -58,6 +61,7 @@ class Lexicon:
     terms: Mapping[str, Term]  # form -> term, read-only
     plurals: Mapping[str, str]  # plural form -> singular form, for the lemmatizer
     shade_bases: Mapping[str, str]  # shade label -> base color ("light blue" -> "blue")
+    choices: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # choice -> shapes
 
     def term(self, word: str) -> Term | None:
         """The term a surface form names, if any (case and hyphens ignored)."""
@@ -66,7 +70,7 @@ class Lexicon:
     def canonical(self, word: str) -> str | None:
         """The canonical label of a color or shape form ("gray" -> "grey"), else None."""
         term = self.term(word)
-        return term.label if term is not None and term.kind != "intensifier" else None
+        return term.label if term is not None and term.kind in ("color", "shape") else None
 
     def is_color(self, word: str) -> bool:
         term = self.term(word)
@@ -160,6 +164,20 @@ def build_lexicon(data: Mapping[str, object]) -> Lexicon:
         add(many, "shape", term.label)
         plurals[normalize_phrase(many)] = normalize_phrase(one)
 
+    choices: dict[str, tuple[str, ...]] = {}
+    for name, candidates in _table(data, "choices").items():
+        canon = normalize_phrase(name)
+        shapes_named = tuple(sorted(map(normalize_phrase, _strings(candidates, f"choices.{name}"))))
+        for shape in shapes_named:
+            term = terms.get(shape)
+            if term is None or term.kind != "shape" or term.label != shape:
+                raise LexiconError(f"lexicon: choice {name!r} lists {shape!r}, not a shape label")
+        if len(shapes_named) < 2:
+            raise LexiconError(f"lexicon: choice {name!r} needs at least two shapes")
+        choices[canon] = shapes_named
+        add(canon, "choice", canon)
+        add(plural(canon), "choice", canon)
+
     colors = frozenset(t.label for t in terms.values() if t.kind == "color")
     shapes = frozenset(t.label for t in terms.values() if t.kind == "shape")
     return Lexicon(
@@ -168,6 +186,7 @@ def build_lexicon(data: Mapping[str, object]) -> Lexicon:
         terms=MappingProxyType(terms),
         plurals=MappingProxyType(plurals),
         shade_bases=MappingProxyType(shade_bases),
+        choices=MappingProxyType(choices),
     )
 
 

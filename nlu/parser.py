@@ -1,4 +1,4 @@
-"""The reply parser others code against: `Parser.parse(text, expect) -> Parse`.
+"""The reply parser others code against: `Parser.parse(text, expect, question) -> Parse`.
 
 Building the spaCy pipeline and its word lists takes most of a second, so a
 process should build it once: `load_parser()` returns a shared instance.
@@ -7,10 +7,11 @@ process should build it once: `load_parser()` returns a shared instance.
 from __future__ import annotations
 
 import functools
+import re
 import threading
 
 from curiobot.nlu.cues import CueBook, load_cues
-from curiobot.nlu.interpret import interpret
+from curiobot.nlu.interpret import Context, context_of, interpret
 from curiobot.nlu.lexicon import Lexicon, load_lexicon
 from curiobot.nlu.normalize import clean
 from curiobot.nlu.parse import EXPECTS, Expect, Parse
@@ -21,6 +22,16 @@ from curiobot.nlu.pipeline import Pipeline
 #: time of one parse bounded (spaCy itself refuses 1,000,000 characters).
 MAX_REPLY_CHARS = 20_000
 
+#: The word of a question that says what it asks for: its first of these.
+_TYPE_WORD = re.compile(r"\b(colou?r|shape|label|object)\b")
+_TYPES: dict[str, Expect] = {
+    "color": "color",
+    "colour": "color",
+    "shape": "shape",
+    "label": "object",
+    "object": "object",
+}
+
 
 class Parser:
     """Turns one free-text reply into an intent and labels, given what was asked."""
@@ -29,19 +40,32 @@ class Parser:
         self.lexicon: Lexicon = lexicon if lexicon is not None else load_lexicon()
         self.cues: CueBook = cues if cues is not None else load_cues()
         self._pipeline = Pipeline(self.lexicon, self.cues)
+        # The chat asks the same question again after "which one?"; its
+        # analysis is kept rather than redone.
+        self._context = functools.lru_cache(maxsize=256)(self._context_uncached)
 
-    def parse(self, text: str, expect: Expect = None) -> Parse:
+    def parse(self, text: str, expect: Expect = None, question: str | None = None) -> Parse:
         """Parse a reply to a question about an object, a color or a shape.
 
         `expect` is what the question asked for; it decides which slot a word
         outside the lexicon fills. With None (no question), such a word is read
-        as on an object question. Raises ValueError for an unknown `expect`
-        and TypeError for a text that is not a str; every str gives a Parse.
+        as on an object question. `question` is the question's own text, if
+        known: labels of it that the reply repeats on a question of another
+        type are echoes, not answers ("What is the color of the object below
+        the cross?" - "the red cross" gives red), and without `expect` the
+        question's type word ("color", "shape", "label") sets it. Raises
+        ValueError for an unknown `expect` and TypeError for a text or
+        question that is not a str; every str gives a Parse.
         """
         if expect is not None and expect not in EXPECTS:
             raise ValueError(f"expect must be one of {', '.join(EXPECTS)} or None, not {expect!r}")
         if not isinstance(text, str):
             raise TypeError(f"text must be a str, not {type(text).__name__}")
+        if question is not None and not isinstance(question, str):
+            raise TypeError(f"question must be a str or None, not {type(question).__name__}")
+        context = self._context(question[:MAX_REPLY_CHARS]) if question else None
+        if expect is None and context is not None:
+            expect = context.expect
         if len(text) > MAX_REPLY_CHARS:
             return Parse(intent="none", too_long=True)
         cleaned = clean(text)
@@ -49,7 +73,21 @@ class Parser:
             return Parse(intent="none", too_long=True)  # Unicode normalization can lengthen
         if not cleaned:
             return Parse(intent="none")
-        return interpret(self._pipeline.analyze(cleaned), expect, self.cues)
+        pipeline = self._pipeline
+        return interpret(
+            pipeline.analyze(cleaned),
+            expect,
+            self.cues,
+            self.lexicon,
+            pipeline.color_names,
+            context,
+        )
+
+    def _context_uncached(self, question: str) -> Context:
+        cleaned = clean(question)
+        found = _TYPE_WORD.search(cleaned)
+        expect = _TYPES[found.group(1)] if found else None
+        return context_of(self._pipeline.analyze(cleaned), expect)
 
 
 _LOCK = threading.Lock()

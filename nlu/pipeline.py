@@ -10,9 +10,19 @@ on top:
    stretched letters ("yellowww"), and typos of lexicon words for tokens that
    are not English words ("octagn" -> "octagon", never "stay" -> "star");
 2. one PhraseMatcher over those normal forms finds lexicon terms ("light
-   blue", "plus sign") and cue phrases ("no idea", "i think");
+   blue", "plus sign", "diamond"), another the cue phrases ("no idea", "i
+   think", "below"), their word classes spelled out ("<can> not <tell>");
+   the cue matcher runs a second time on the reply without its filler
+   adverbs, so that "can't really tell" and "I honestly don't know" match;
 3. overlapping matches are resolved longest first, so "not sure" is a
-   don't-know and not a negation.
+   don't-know and not a negation;
+4. words are sorted into English words, stop words, numbers, novel words
+   spelled like English ("blorange") and keyboard mash ("asdfgh");
+5. slot repairs: an English word that is a near miss of a shape right after a
+   color ("yellow hart") or of a color right before a shape ("blew star") is
+   the label, since nothing else makes sense there; and adjacent words and
+   colors that together are a color name of the survey ("burnt orange",
+   "dusty rose", "sea green") become that one color.
 
 The result is a flat list of `Item`s, which nlu/interpret.py reads.
 """
@@ -28,6 +38,7 @@ from curiobot.nlu.fuzzy import Corrector
 from curiobot.nlu.lexicon import Lexicon, LexiconError, Term, words_of
 from curiobot.nlu.normalize import clean, squeeze
 from curiobot.nlu.vocabulary import Vocabulary, load_vocabulary
+from curiobot.nlu.wordlists import ColorNames, Spelling, load_color_names, load_spelling
 
 if TYPE_CHECKING:
     from spacy.language import Language
@@ -35,6 +46,8 @@ if TYPE_CHECKING:
     from spacy.tokens import Doc, Token
 
 ItemKind = Literal["label", "cue", "word", "punct"]
+#: Word roles that may be read as a new label (open vocabulary).
+OPEN_ROLES = frozenset({"content", "novel"})
 
 #: Normal form given to numerals ("2", "10"), so that "there are <num>" matches them.
 NUMERAL = "#num"
@@ -49,6 +62,7 @@ _PRIORITY: dict[str, int] = {
         (
             "color",
             "shape",
+            "choice",
             "intensifier",
             "clarify",
             "dont_know",
@@ -60,14 +74,17 @@ _PRIORITY: dict[str, int] = {
             "hedge",
             "correction",
             "negator",
+            "relation",
             "assertion",
             "break",
+            "meta",
             "modifier",
             "frame",
         )
     )
 }
-assert set(_PRIORITY) == {"color", "shape", "intensifier", *ROLES}
+assert set(_PRIORITY) == {"color", "shape", "choice", "intensifier", *ROLES}
+_LABEL_KEYS = frozenset({"color", "shape", "choice", "intensifier"})
 
 
 @dataclass(frozen=True)
@@ -78,12 +95,16 @@ class Item:
     start: int  # first token index
     end: int  # one past the last token index
     text: str  # the normal forms of its tokens, joined by spaces
-    role: str  # label: color/shape/intensifier; cue: its role; word: content/stop/mash/number
+    # label: color/shape/choice/intensifier; cue: its role;
+    # word: content/stop/mash/number/novel (not English, but spelled like it)
+    role: str
     label: str = ""  # label: the canonical label; word: its singular noun form, else itself
     noun: bool = False  # word: can name a thing
     adjective: bool = False  # word: can describe one
     hedged: bool = False  # label: said with "-ish"
     fixed: bool = False  # label: repaired from a typo
+    new: bool = False  # label: a color name outside the lexicon ("burnt orange")
+    near: frozenset[str] = frozenset()  # word: label kinds it is a near miss of ("stay")
 
 
 class Pipeline:
@@ -118,10 +139,24 @@ class Pipeline:
             {
                 form: term.label
                 for form, term in lexicon.terms.items()
-                if " " not in form and term.kind != "intensifier"
+                if " " not in form and term.kind in ("color", "shape")
             }
         )
+        # Per kind, for repairs that only a slot licenses ("yellow hart").
+        self.kind_correctors: dict[str, Corrector] = {
+            kind: Corrector.build(
+                {
+                    form: term.label
+                    for form, term in lexicon.terms.items()
+                    if " " not in form and term.kind == kind
+                }
+            )
+            for kind in ("color", "shape")
+        }
+        self.color_names: ColorNames = load_color_names()
+        self.spelling: Spelling = load_spelling()
         self.matcher: PhraseMatcher = PhraseMatcher(self.nlp.vocab, attr="NORM")
+        self.cue_matcher: PhraseMatcher = PhraseMatcher(self.nlp.vocab, attr="NORM")
         self._add_patterns()
 
     # -- patterns ---------------------------------------------------------------
@@ -136,14 +171,15 @@ class Pipeline:
         seen: dict[tuple[str, ...], str] = {}
 
         def add(key: str, phrase: str) -> None:
-            variants = [phrase]
-            if "<num>" in phrase:
-                variants += [phrase.replace("<num>", q) for q in self.cues.quantifiers]
+            variants = self.cues.expand(phrase)
+            variants += [
+                v.replace("<num>", q) for v in variants if "<num>" in v for q in self.cues.quantifiers
+            ]
             for variant in variants:
                 doc = self._pattern(variant)
                 norms = tuple(t.norm_ for t in doc)
                 other = seen.get(norms)
-                if other is not None and other != key and key not in ("color", "shape"):
+                if other is not None and other != key and key not in _LABEL_KEYS:
                     raise LexiconError(f"cues: {variant!r} is both {other} and {key}")
                 seen[norms] = key
                 by_key.setdefault(key, []).append(doc)
@@ -154,7 +190,7 @@ class Pipeline:
             for phrase in self.cues.of(role):
                 add(role, phrase)
         for key, docs in by_key.items():
-            self.matcher.add(key, docs)
+            (self.matcher if key in _LABEL_KEYS else self.cue_matcher).add(key, docs)
 
     # -- token normal forms -------------------------------------------------------
 
@@ -229,28 +265,105 @@ class Pipeline:
         taken = [False] * len(doc)
         items: list[Item] = []
         strings = self.nlp.vocab.strings
-        matches = sorted(
-            ((strings[key], start, end) for key, start, end in self.matcher(doc)),
-            key=lambda m: (m[1] - m[2], _PRIORITY[m[0]], m[1]),
-        )
+        found = [(strings[key], start, end) for key, start, end in self.matcher(doc)]
+        found += [(strings[key], start, end) for key, start, end in self.cue_matcher(doc)]
+        found += self._filler_free_matches(doc)
+        matches = sorted(found, key=lambda m: (m[1] - m[2], _PRIORITY[m[0]], m[1]))
         for key, start, end in matches:
             if any(taken[start:end]):
                 continue
             taken[start:end] = [True] * (end - start)
             items.append(self._span_item(doc, key, start, end, ish, fixed))
+        fillers = self.cues.fillers
         for i, token in enumerate(doc):
             if not taken[i] and not token.is_space:
+                if token.norm_ in fillers:  # alone, a filler only frames an answer
+                    items.append(Item("cue", i, i + 1, token.norm_, "frame"))
+                    continue
                 item = self._word_item(token, i)
                 if item is not None:
                     items.append(item)
         items.sort(key=lambda it: it.start)
-        return items
+        return self._merge_color_names(self._repair_slots(items))
+
+    def _filler_free_matches(self, doc: Doc) -> list[tuple[str, int, int]]:
+        """Cue matches found once the filler adverbs are taken out, in `doc`'s indices.
+
+        Only matches that had a filler inside them are new; "not really"
+        itself is matched in the reply as it stands.
+        """
+        fillers = self.cues.fillers
+        kept = [i for i, token in enumerate(doc) if token.norm_ not in fillers]
+        if len(kept) == len(doc) or not kept:
+            return []
+        from spacy.tokens import Doc
+
+        bare = Doc(self.nlp.vocab, words=[doc[i].text for i in kept])
+        for token, i in zip(bare, kept, strict=True):
+            token.norm_ = doc[i].norm_
+        strings = self.nlp.vocab.strings
+        out: list[tuple[str, int, int]] = []
+        for key, start, end in self.cue_matcher(bare):
+            first, last = kept[start], kept[end - 1] + 1
+            if last - first > end - start:
+                out.append((strings[key], first, last))
+        return out
+
+    def _repair_slots(self, items: list[Item]) -> list[Item]:
+        """Repair English words that a color or shape slot makes a label ("yellow hart")."""
+        out = list(items)
+        for k, item in enumerate(items):
+            if item.kind != "word" or item.role != "content":
+                continue
+            before = items[k - 1] if k else None
+            after = items[k + 1] if k + 1 < len(items) else None
+            kind = ""
+            if _adjacent(before, item) and _is_kind(before, "color") and not _open(after, item):
+                kind = "shape"  # "yellow hart": a shape is the only reading after a color
+            elif _adjacent(item, after) and _is_kind(after, "shape") and not _open(before, item):
+                if item.text not in self.color_names:  # "pine", "rose" are colors already
+                    kind = "color"  # "blew star"
+            if not kind:
+                continue
+            form = self.kind_correctors[kind].correct(item.text)
+            if form is None:
+                continue
+            term = self.lexicon.terms[form]
+            out[k] = Item("label", item.start, item.end, form, kind, label=term.label, fixed=True)
+        return out
+
+    def _merge_color_names(self, items: list[Item]) -> list[Item]:
+        """Adjacent words and colors that spell one survey color name become that color."""
+        out: list[Item] = []
+        k = 0
+        longest = self.color_names.longest
+        while k < len(items):
+            merged = None
+            for size in range(min(longest, len(items) - k), 1, -1):
+                span = items[k : k + size]
+                if not all(_color_part(it) for it in span):
+                    continue
+                if not all(_adjacent(a, b) for a, b in zip(span, span[1:], strict=False)):
+                    continue
+                name = " ".join(it.label if it.kind == "label" else it.text for it in span)
+                if name in self.color_names and name not in self.lexicon.terms:
+                    merged = Item(
+                        "label", span[0].start, span[-1].end, name, "color", label=name, new=True
+                    )
+                    break
+            if merged is None:
+                out.append(items[k])
+                k += 1
+            else:
+                out.append(merged)
+                k += size
+        return out
 
     def _span_item(
         self, doc: Doc, key: str, start: int, end: int, ish: list[bool], fixed: list[bool]
     ) -> Item:
         text = " ".join(t.norm_ for t in doc[start:end])
-        if key in ("color", "shape", "intensifier"):
+        if key in _LABEL_KEYS:
             term: Term | None = self.lexicon.terms.get(text)
             return Item(
                 kind="label",
@@ -276,6 +389,8 @@ class Pipeline:
             role = "stop"
         elif token.is_alpha and self.vocab.is_word(text):
             role = "content"
+        elif token.is_alpha and self.spelling.plausible(text):
+            role = "novel"
         else:
             role = "mash"
         lemma = self.lemmas.get(text, text)
@@ -291,7 +406,41 @@ class Pipeline:
             label=base,
             noun=role == "content" and self.vocab.is_noun(text, lemma),
             adjective=role == "content" and self.vocab.is_adjective(text),
+            near=self._near(text) if role == "content" else frozenset(),
         )
+
+    def _near(self, word: str) -> frozenset[str]:
+        """The label kinds an English word is a near miss of ("stay" is one edit from star)."""
+        return frozenset(
+            kind
+            for kind, corrector in self.kind_correctors.items()
+            if not (kind == "color" and word in self.color_names) and corrector.correct(word)
+        )
+
+
+def _adjacent(a: Item | None, b: Item | None) -> bool:
+    return a is not None and b is not None and a.end == b.start
+
+
+def _is_kind(item: Item | None, role: str) -> bool:
+    return item is not None and item.kind == "label" and item.role == role
+
+
+def _open(item: Item | None, neighbour: Item) -> bool:
+    """Whether `item` is a word right next to `neighbour` that could be part of a name."""
+    return (
+        item is not None
+        and item.kind == "word"
+        and item.role in OPEN_ROLES
+        and (item.end == neighbour.start or neighbour.end == item.start)
+    )
+
+
+def _color_part(item: Item) -> bool:
+    """Whether an item may be one word of a color name ("burnt" of "burnt orange")."""
+    if item.kind == "label":
+        return item.role == "color" and not item.hedged
+    return item.kind == "word" and item.role in OPEN_ROLES
 
 
 def phrases_in(items: Iterable[Item], role: str) -> list[Item]:

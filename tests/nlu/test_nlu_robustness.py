@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -37,12 +39,20 @@ def check_valid(result: Parse, parser: Parser) -> None:
     if result.intent != "answer":
         assert (result.color, result.shape, result.object) == (None, None, None)
         assert not (result.hedged or result.corrected or result.new_words)
+        assert not (result.unconfirmed or result.choices)
     else:
-        assert result.has_label
+        assert result.has_label or result.needs_question
     known = parser.lexicon.colors | parser.lexicon.shapes
     outside = {x for x in (result.color, result.shape) if x is not None and x not in known}
     assert outside <= set(result.new_words)
-    assert sorted(result.to_json())[:4] == ["color", "corrected", "hedged", "intent"]
+    # nothing the robot would learn is negated, or waiting to be confirmed
+    learned = {result.color, result.shape, result.object} - {None}
+    assert not learned & set(result.negated.flat())
+    assert result.color not in result.unconfirmed.color
+    assert result.shape not in result.unconfirmed.shape
+    got = result.to_json()
+    assert {"intent", "color", "shape", "object"} <= set(got)
+    assert json.loads(json.dumps(got)) == got
 
 
 @settings(max_examples=150, suppress_health_check=[HealthCheck.too_slow], deadline=None)
@@ -123,6 +133,8 @@ def test_rejected_labels_are_reported(parser: Parser) -> None:
 
 def test_the_question_decides_the_slot_of_a_new_word(parser: Parser) -> None:
     assert parser.parse("squiggle", "shape").shape == "squiggle"
-    assert parser.parse("squiggle", "color").color == "squiggle"
     assert parser.parse("squiggle", "object").object == "squiggle"
     assert parser.parse("a teal blob", "color").shape is None  # the shape was not asked
+    # A color must be a color name: "squiggle" names a thing, never a color.
+    assert parser.parse("squiggle", "color").color is None
+    assert parser.parse("chartreuse", "color").color == "chartreuse"
