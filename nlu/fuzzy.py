@@ -66,7 +66,12 @@ def form_bound(length: int) -> int:
 def _swapped(a: str, b: str) -> bool:
     """Whether b is a with two neighbouring letters swapped."""
     diff = [i for i in range(len(a)) if a[i] != b[i]] if len(a) == len(b) else []
-    return len(diff) == 2 and diff[1] == diff[0] + 1 and a[diff[0]] == b[diff[1]] and a[diff[1]] == b[diff[0]]
+    return (
+        len(diff) == 2
+        and diff[1] == diff[0] + 1
+        and a[diff[0]] == b[diff[1]]
+        and a[diff[1]] == b[diff[0]]
+    )
 
 
 def _deletions(word: str, depth: int) -> set[str]:

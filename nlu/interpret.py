@@ -79,6 +79,8 @@ _LOCATIVE = frozenset(
 )  # fmt: skip
 #: Words that join two landmarks ("between the star and the heart").
 _JOINERS = frozenset({"and", "or", "&"})
+#: Words that go on with the list of the clause before ("not red, or blue").
+_LISTING = frozenset({"or", "nor"})
 _DENY = frozenset({"deny"})
 _AFFIRM = frozenset({"affirm"})
 MAX_RUN = 3
@@ -179,9 +181,7 @@ def landmark_marks(clause: Sequence[Item]) -> list[bool]:
         between = clause[k].text in ("between", "in between")
         j = k + 1
         # Chained relations: "below and to the right of the star".
-        while (
-            j + 1 < n and _is_word(clause[j], _JOINERS) and _is_cue(clause[j + 1], "relation")
-        ):
+        while j + 1 < n and _is_word(clause[j], _JOINERS) and _is_cue(clause[j + 1], "relation"):
             j += 2
         end, found = _noun_phrase_end(clause, j)
         if not found:
@@ -203,10 +203,13 @@ def landmark_marks(clause: Sequence[Item]) -> list[bool]:
     return marks
 
 
-def negation_marks(clause: Sequence[Item], cues: CueBook) -> list[bool]:
-    """For each item, whether a negation before it in its clause rejects it."""
+def negation_marks(clause: Sequence[Item], cues: CueBook, negating: bool = False) -> list[bool]:
+    """For each item, whether a negation before it in its clause rejects it.
+
+    `negating` carries a negation over from the clause before, for a clause
+    that goes on listing with "or" ("not red, or blue").
+    """
     marks: list[bool] = []
-    negating = False
     for k, item in enumerate(clause):
         if item.kind == "cue" and cues.negates(item.role, item.text):
             negating = True
@@ -239,7 +242,9 @@ def _is_clarifying(clause: Clause) -> bool:
     if not (_is_cue(first, "frame", _DETERMINERS - _ARTICLES) or _is_cue(first, "relation")):
         return False
     return any(
-        _is_cue(it, "relation") or _is_cue(it, "modifier", _LOCATIVE) or _is_cue(it, "frame", _HEADS)
+        _is_cue(it, "relation")
+        or _is_cue(it, "modifier", _LOCATIVE)
+        or _is_cue(it, "frame", _HEADS)
         for it in items
     )
 
@@ -303,7 +308,9 @@ class _Reader:
             return None  # "stay", "hart": one edit from a label, maybe a typo of it
         return Said(position, kind, _singular(run), False, True)  # "a squiggle", "a mug"
 
-    def read(self, clause: Sequence[Item], ks: Sequence[int], negated: Sequence[bool]) -> Said | None:
+    def read(
+        self, clause: Sequence[Item], ks: Sequence[int], negated: Sequence[bool]
+    ) -> Said | None:
         """The slot one run of new words fills, given its neighbours and the question."""
         run = [clause[k] for k in ks]
         head = run[-1]
@@ -367,9 +374,7 @@ def _starts_clause(clause: Clause, roles: frozenset[str]) -> bool:
     return False
 
 
-def _labels_of(
-    clause: Sequence[Item], negated: Sequence[bool], lexicon: Lexicon
-) -> list[Said]:
+def _labels_of(clause: Sequence[Item], negated: Sequence[bool], lexicon: Lexicon) -> list[Said]:
     """The lexicon labels (and choices) a clause says, negated ones included."""
     out: list[Said] = []
     skip = -1
@@ -389,9 +394,7 @@ def _labels_of(
             out.append(Said(item.start, "shape", item.label, negated[k], False))
         elif item.role == "choice" and not negated[k]:
             candidates = lexicon.choices.get(item.label, ())
-            out.append(
-                Said(item.start, "shape", item.label, False, False, "choice", candidates)
-            )
+            out.append(Said(item.start, "shape", item.label, False, False, "choice", candidates))
     return out
 
 
@@ -431,6 +434,7 @@ def interpret(
     said: list[Said] = []
     echoes: list[tuple[str, str]] = []
     hedged = False
+    carried = False  # a negation still open at the end of the clause before
     for i, clause in enumerate(clauses):
         if i <= last_clarify:
             continue  # labels there point at an object; they answer nothing
@@ -439,7 +443,9 @@ def interpret(
             if mark and item.kind == "label" and item.role in ("color", "shape"):
                 echoes.append((item.role, item.label))
         kept = [it for it, mark in zip(clause.items, landmarks, strict=True) if not mark]
-        negated = negation_marks(kept, cues)
+        goes_on = bool(kept) and _is_word(kept[0], _LISTING)
+        negated = negation_marks(kept, cues, carried and goes_on)
+        carried = bool(negated) and negated[-1]
         for s in _labels_of(kept, negated, lexicon):
             echoed = (
                 context is not None

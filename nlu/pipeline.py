@@ -29,6 +29,7 @@ The result is a flat list of `Item`s, which nlu/interpret.py reads.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
@@ -173,7 +174,10 @@ class Pipeline:
         def add(key: str, phrase: str) -> None:
             variants = self.cues.expand(phrase)
             variants += [
-                v.replace("<num>", q) for v in variants if "<num>" in v for q in self.cues.quantifiers
+                v.replace("<num>", q)
+                for v in variants
+                if "<num>" in v
+                for q in self.cues.quantifiers
             ]
             for variant in variants:
                 doc = self._pattern(variant)
@@ -320,9 +324,13 @@ class Pipeline:
             kind = ""
             if _adjacent(before, item) and _is_kind(before, "color") and not _open(after, item):
                 kind = "shape"  # "yellow hart": a shape is the only reading after a color
-            elif _adjacent(item, after) and _is_kind(after, "shape") and not _open(before, item):
-                if item.text not in self.color_names:  # "pine", "rose" are colors already
-                    kind = "color"  # "blew star"
+            elif (
+                _adjacent(item, after)
+                and _is_kind(after, "shape")
+                and not _open(before, item)
+                and item.text not in self.color_names  # "pine", "rose" are colors already
+            ):
+                kind = "color"  # "blew star"
             if not kind:
                 continue
             form = self.kind_correctors[kind].correct(item.text)
@@ -343,7 +351,7 @@ class Pipeline:
                 span = items[k : k + size]
                 if not all(_color_part(it) for it in span):
                     continue
-                if not all(_adjacent(a, b) for a, b in zip(span, span[1:], strict=False)):
+                if not all(_adjacent(a, b) for a, b in itertools.pairwise(span)):
                     continue
                 name = " ".join(it.label if it.kind == "label" else it.text for it in span)
                 if name in self.color_names and name not in self.lexicon.terms:

@@ -81,4 +81,6 @@ class Spelling:
 
 
 def load_spelling() -> Spelling:
-    return Spelling(trigrams=frozenset(g for line in _read("letter_trigrams.txt") for g in line.split()))
+    return Spelling(
+        trigrams=frozenset(g for line in _read("letter_trigrams.txt") for g in line.split())
+    )

@@ -1,6 +1,9 @@
-"""`curiobot parse TEXT [--expect object|color|shape]`: what the robot understands of a reply.
+"""`curiobot parse TEXT [--expect object|color|shape] [--question Q]`: how a reply is understood.
 
-With TEXT "-", replies are read from stdin, one per line, and one JSON line
+`--question` gives the robot's question, so that labels the reply only
+repeats from it are not taken for answers (and, without --expect, the type
+it asks sets the expectation). With TEXT "-", replies are read from stdin,
+one per line, and one JSON line
 is printed for every input line, empty ones included, with the pipeline
 loaded once. Bytes that are not UTF-8 are replaced, never fatal. A line longer
 than the parser accepts is not parsed: its JSON says "too_long": true and
@@ -34,7 +37,13 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         "--expect",
         choices=EXPECT_CHOICES,
         default=None,
-        help="what the question asked for (default: nothing in particular)",
+        help="what the question asked for (default: the --question's type, else nothing)",
+    )
+    p.add_argument(
+        "--question",
+        metavar="Q",
+        default=None,
+        help='the question the reply answers ("What is the color of the object below the cross?")',
     )
     p.set_defaults(run=run)
 
@@ -70,14 +79,18 @@ def run(args: argparse.Namespace) -> int:
     parser = load_parser()
     refused = Parse(intent="none", too_long=True).to_json()
     if args.text != "-":
-        result = parser.parse(args.text, args.expect)
+        result = parser.parse(args.text, args.expect, question=args.question)
         if result.too_long:
             _warn(f"reply of {len(args.text)} characters is over {MAX_REPLY_CHARS}; not parsed")
         _emit(result.to_json())
         return 0
     # UTF-8 needs at most 4 bytes a character; the parser checks the exact length.
     for number, (line, too_long) in enumerate(read_lines(sys.stdin.buffer, 4 * MAX_REPLY_CHARS), 1):
-        result_json = refused if too_long else parser.parse(line, args.expect).to_json()
+        result_json = (
+            refused
+            if too_long
+            else parser.parse(line, args.expect, question=args.question).to_json()
+        )
         if result_json["too_long"]:
             _warn(f"line {number}: reply is over {MAX_REPLY_CHARS} characters; not parsed")
         _emit(result_json)

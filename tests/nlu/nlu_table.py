@@ -118,6 +118,7 @@ class RepairRow:
     unconfirmed: frozenset[tuple[str, str]]  # (kind, label)
     choices: frozenset[tuple[str, frozenset[str]]]  # (kind, candidates)
     polarity: str | None  # "yes" / "no"; None: not checked
+    xfail: str | None = None  # reason, for a known failure
 
 
 def read_repairs(name: str = "repairs.tsv") -> list[RepairRow]:
@@ -133,9 +134,9 @@ def read_repairs(name: str = "repairs.tsv") -> list[RepairRow]:
                 raise ValueError(f"{name}:{number}: header must be {' '.join(REPAIR_COLUMNS)}")
             header_seen = True
             continue
-        if len(cells) != len(REPAIR_COLUMNS):
-            raise ValueError(f"{name}:{number}: expected {len(REPAIR_COLUMNS)} cells")
-        expect, question, reply, intent, color, shape, obj, extras = cells
+        if len(cells) not in (len(REPAIR_COLUMNS), len(REPAIR_COLUMNS) + 1):
+            raise ValueError(f"{name}:{number}: expected {len(REPAIR_COLUMNS)} cells (+ xfail)")
+        expect, question, reply, intent, color, shape, obj, extras = cells[:8]
         negated: frozenset[str] | None = None
         unconfirmed: set[tuple[str, str]] = set()
         choices: set[tuple[str, frozenset[str]]] = set()
@@ -168,6 +169,7 @@ def read_repairs(name: str = "repairs.tsv") -> list[RepairRow]:
                 unconfirmed=frozenset(unconfirmed),
                 choices=frozenset(choices),
                 polarity=polarity,
+                xfail=cells[8] if len(cells) > 8 else None,
             )
         )
     return rows
@@ -185,18 +187,22 @@ def repair_mismatches(row: RepairRow, got: dict[str, object]) -> list[str]:
         )
         if got.get(k) != v
     ]
-    negated = got.get("negated") or {}
-    flat = {label for labels in negated.values() for label in labels} if isinstance(negated, dict) else set()
+    negated = _by_kind(got.get("negated"))
+    flat = {label for labels in negated.values() for label in labels}
     if row.negated is not None and flat != row.negated:
         out.append(f"negated: want {sorted(row.negated)}, got {sorted(flat)}")
-    unconfirmed = got.get("unconfirmed") or {}
-    have_u = {(k, v) for k, vs in unconfirmed.items() for v in vs} if isinstance(unconfirmed, dict) else set()
+    have_u = {(k, v) for k, vs in _by_kind(got.get("unconfirmed")).items() for v in vs}
     if have_u != row.unconfirmed:
         out.append(f"unconfirmed: want {sorted(row.unconfirmed)}, got {sorted(have_u)}")
-    choices = got.get("choices") or {}
-    have_c = {(k, frozenset(vs)) for k, vs in choices.items() if vs} if isinstance(choices, dict) else set()
+    have_c = {(k, frozenset(vs)) for k, vs in _by_kind(got.get("choices")).items() if vs}
     if have_c != row.choices:
-        out.append(f"choices: want {sorted(map(str, row.choices))}, got {sorted(map(str, have_c))}")
+        want_c = sorted(f"{k}={sorted(v)}" for k, v in row.choices)
+        out.append(f"choices: want {want_c}, got {sorted(f'{k}={sorted(v)}' for k, v in have_c)}")
     if row.polarity is not None and got.get("polarity") != row.polarity:
         out.append(f"polarity: want {row.polarity!r}, got {got.get('polarity')!r}")
     return out
+
+
+def _by_kind(value: object) -> dict[str, list[str]]:
+    """A parse's {"color": [...], ...} object, or {} when the key is absent."""
+    return value if isinstance(value, dict) else {}
