@@ -1,8 +1,9 @@
 """NLU benchmark: median time to parse one reply, and the cold load of the pipeline.
 
-Parse time: every reply of tests/nlu/*.tsv (with its expect) is parsed once to
-warm up, then `--rounds` more times; the figure is the median over all
-single-reply timings. Target: median <= 0.5 ms.
+Parse time: every reply of tests/nlu/*.tsv (with its expect, and its question
+where the table gives one) is parsed once to warm up, then `--rounds` more
+times; the figure is the median over all single-reply timings. Target:
+median <= 0.5 ms.
 
 Cold load: a fresh Python process times `import curiobot.nlu` plus
 `load_parser()` (spaCy import, blank English, lookup lemmatizer, word lists,
@@ -32,17 +33,30 @@ _COLD = (
 )
 
 
-def replies() -> list[tuple[str, str | None]]:
-    """(reply, expect) of every table row, read as tests/nlu/nlu_table.py reads them."""
-    out: list[tuple[str, str | None]] = []
+def replies() -> list[tuple[str, str | None, str | None]]:
+    """(reply, expect, question) of every table row, as tests/nlu/nlu_table.py reads them."""
+    out: list[tuple[str, str | None, str | None]] = []
     for path in sorted(TABLES.glob("*.tsv")):
-        for line in path.read_text(encoding="utf-8").splitlines()[1:]:
-            if not line.strip() or line.startswith(("#", "expect\t")):
+        columns: list[str] = []
+        for line in path.read_text(encoding="utf-8").splitlines():
+            if not line.strip() or line.startswith("#"):
                 continue
-            expect, reply = line.split("\t")[:2]
+            cells = line.split("\t")
+            if not columns:
+                columns = cells  # the header names the columns
+                continue
+            row = dict(zip(columns, cells, strict=False))
+            reply = row["reply"]
             if reply.startswith('"'):
                 reply = json.loads(reply)
-            out.append((reply, None if expect == "-" else expect))
+            question = row.get("question", "-")
+            out.append(
+                (
+                    reply,
+                    None if row["expect"] == "-" else row["expect"],
+                    None if question == "-" else question,
+                )
+            )
     return out
 
 
@@ -51,14 +65,14 @@ def parse_times(rounds: int) -> list[float]:
 
     parser = load_parser()
     cases = replies()
-    for text, expect in cases:  # warm-up: lazily built spaCy state, caches
-        parser.parse(text, expect)
+    for text, expect, question in cases:  # warm-up: lazily built spaCy state, caches
+        parser.parse(text, expect, question=question)
     times: list[float] = []
     clock = time.perf_counter
     for _ in range(rounds):
-        for text, expect in cases:
+        for text, expect, question in cases:
             start = clock()
-            parser.parse(text, expect)
+            parser.parse(text, expect, question=question)
             times.append(clock() - start)
     return times
 

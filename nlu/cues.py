@@ -50,7 +50,8 @@ ROLES: tuple[str, ...] = (
 #: the human is or what they want ("not sure", "can't tell", "don't understand").
 NON_NEGATING_ROLES = frozenset({"dont_know", "help", "clarify", "quit", "chitchat"})
 
-_CLASS = re.compile(r"<([a-z_]+)>")
+#: A "<name>" in a phrase: a word of the class [classes].name ("<num>": a number).
+CLASS_NAME = re.compile(r"<([a-z_]+)>")
 
 
 @dataclass(frozen=True)
@@ -71,7 +72,7 @@ class CueBook:
 
     def expand(self, phrase: str) -> list[str]:
         """Every spelling of a phrase, its "<class>" names replaced by the class's words."""
-        parts = _CLASS.split(phrase)
+        parts = CLASS_NAME.split(phrase)
         if len(parts) == 1:
             return [phrase]
         options: list[tuple[str, ...]] = []

@@ -21,7 +21,7 @@ which keeps a 10,000-character reply of mash fast.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
+from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from itertools import combinations
 from types import MappingProxyType
@@ -109,8 +109,11 @@ class Corrector:
             depth=depth,
         )
 
-    def correct(self, word: str) -> str | None:
-        """The form nearest to `word` within the edit bound, if all nearest forms agree."""
+    def correct(self, word: str, among: Callable[[str], bool] | None = None) -> str | None:
+        """The form nearest to `word` within the edit bound, if all nearest forms agree.
+
+        `among` limits the forms considered (a color slot only looks at colors).
+        """
         bound = min(edit_bound(len(word)), self.depth)
         short = len(word) == 3  # one insertion ("blu" -> "blue") or a swap ("rde" -> "red")
         if short:
@@ -123,6 +126,8 @@ class Corrector:
         best: list[str] = []
         best_distance = bound + 1
         for form in sorted(candidates):
+            if among is not None and not among(form):
+                continue
             if short and not (len(form) == 4 or (len(form) == 3 and _swapped(word, form))):
                 continue
             limit = min(bound, form_bound(len(form)))

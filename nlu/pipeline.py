@@ -30,11 +30,11 @@ The result is a flat list of `Item`s, which nlu/interpret.py reads.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Literal
 
-from curiobot.nlu.cues import INTENT_ROLES, ROLES, CueBook
+from curiobot.nlu.cues import CLASS_NAME, INTENT_ROLES, ROLES, CueBook
 from curiobot.nlu.fuzzy import Corrector
 from curiobot.nlu.lexicon import Lexicon, LexiconError, Term, words_of
 from curiobot.nlu.normalize import clean, squeeze
@@ -43,7 +43,7 @@ from curiobot.nlu.wordlists import ColorNames, Spelling, load_color_names, load_
 
 if TYPE_CHECKING:
     from spacy.language import Language
-    from spacy.matcher import PhraseMatcher
+    from spacy.matcher import Matcher, PhraseMatcher
     from spacy.tokens import Doc, Token
 
 ItemKind = Literal["label", "cue", "word", "punct"]
@@ -113,7 +113,7 @@ class Pipeline:
 
     def __init__(self, lexicon: Lexicon, cues: CueBook) -> None:
         import spacy
-        from spacy.matcher import PhraseMatcher
+        from spacy.matcher import Matcher, PhraseMatcher
         from spacy.util import load_language_data, registry
 
         self.lexicon = lexicon
@@ -144,20 +144,15 @@ class Pipeline:
             }
         )
         # Per kind, for repairs that only a slot licenses ("yellow hart").
-        self.kind_correctors: dict[str, Corrector] = {
-            kind: Corrector.build(
-                {
-                    form: term.label
-                    for form, term in lexicon.terms.items()
-                    if " " not in form and term.kind == kind
-                }
-            )
+        self._of_kind: dict[str, Callable[[str], bool]] = {
+            kind: (lambda form, kind=kind: lexicon.terms[form].kind == kind)
             for kind in ("color", "shape")
         }
         self.color_names: ColorNames = load_color_names()
         self.spelling: Spelling = load_spelling()
         self.matcher: PhraseMatcher = PhraseMatcher(self.nlp.vocab, attr="NORM")
         self.cue_matcher: PhraseMatcher = PhraseMatcher(self.nlp.vocab, attr="NORM")
+        self.class_matcher: Matcher = Matcher(self.nlp.vocab)
         self._add_patterns()
 
     # -- patterns ---------------------------------------------------------------
@@ -167,12 +162,40 @@ class Pipeline:
         self._normalize(doc)
         return doc
 
+    def _norms(self, text: str) -> tuple[str, ...]:
+        return tuple(t.norm_ for t in self._pattern(text))
+
+    def _token_pattern(self, phrase: str) -> list[list[dict[str, object]]]:
+        """Token patterns for a phrase with "<class>" names: one set of words per class.
+
+        A class word that is several tokens ("cannot" is "can" + "not") gets a
+        pattern of its own; the one-token words of a class share one slot.
+        """
+        options: list[list[list[dict[str, object]]]] = []
+        for k, part in enumerate(CLASS_NAME.split(phrase)):
+            if k % 2 == 0:
+                if part.strip():
+                    options.append([[{"NORM": n} for n in self._norms(part)]])
+                continue
+            words = [self._norms(w) for w in self.cues.classes[part]]
+            single = sorted({w[0] for w in words if len(w) == 1})
+            slot: list[list[dict[str, object]]] = [[{"NORM": {"IN": single}}]] if single else []
+            slot += [[{"NORM": n} for n in w] for w in words if len(w) > 1]
+            options.append(slot)
+        return [
+            [token for piece in choice for token in piece] for choice in itertools.product(*options)
+        ]
+
     def _add_patterns(self) -> None:
         by_key: dict[str, list[Doc]] = {}
         seen: dict[tuple[str, ...], str] = {}
 
         def add(key: str, phrase: str) -> None:
-            variants = self.cues.expand(phrase)
+            if CLASS_NAME.search(phrase.replace("<num>", "")):
+                # Word classes multiply spellings; a token pattern keeps them one.
+                self.class_matcher.add(key, self._token_pattern(phrase))
+                return
+            variants = [phrase]
             variants += [
                 v.replace("<num>", q)
                 for v in variants
@@ -271,6 +294,7 @@ class Pipeline:
         strings = self.nlp.vocab.strings
         found = [(strings[key], start, end) for key, start, end in self.matcher(doc)]
         found += [(strings[key], start, end) for key, start, end in self.cue_matcher(doc)]
+        found += [(strings[key], start, end) for key, start, end in self.class_matcher(doc)]
         found += self._filler_free_matches(doc)
         matches = sorted(found, key=lambda m: (m[1] - m[2], _PRIORITY[m[0]], m[1]))
         for key, start, end in matches:
@@ -307,7 +331,7 @@ class Pipeline:
             token.norm_ = doc[i].norm_
         strings = self.nlp.vocab.strings
         out: list[tuple[str, int, int]] = []
-        for key, start, end in self.cue_matcher(bare):
+        for key, start, end in [*self.cue_matcher(bare), *self.class_matcher(bare)]:
             first, last = kept[start], kept[end - 1] + 1
             if last - first > end - start:
                 out.append((strings[key], first, last))
@@ -333,7 +357,7 @@ class Pipeline:
                 kind = "color"  # "blew star"
             if not kind:
                 continue
-            form = self.kind_correctors[kind].correct(item.text)
+            form = self.corrector.correct(item.text, self._of_kind[kind])
             if form is None:
                 continue
             term = self.lexicon.terms[form]
@@ -421,8 +445,9 @@ class Pipeline:
         """The label kinds an English word is a near miss of ("stay" is one edit from star)."""
         return frozenset(
             kind
-            for kind, corrector in self.kind_correctors.items()
-            if not (kind == "color" and word in self.color_names) and corrector.correct(word)
+            for kind, among in self._of_kind.items()
+            if not (kind == "color" and word in self.color_names)
+            and self.corrector.correct(word, among)
         )
 
 
