@@ -109,10 +109,19 @@ class Clause:
 
 @dataclass(frozen=True)
 class Context:
-    """What the question itself names: (kind, label) pairs, and the type it asks."""
+    """What the question itself names, and the type it asks.
+
+    `labels` are all its (kind, label) pairs; `landmarks` the labels of each
+    landmark's noun phrase ("the red heart" of "to the right of the red heart"),
+    one tuple per landmark.
+    """
 
     labels: frozenset[tuple[str, str]]
     expect: Expect
+    landmarks: frozenset[tuple[tuple[str, str], ...]] = frozenset()
+
+    def is_landmark(self, group: tuple[tuple[str, str], ...]) -> bool:
+        return group in self.landmarks
 
 
 def split_clauses(items: Sequence[Item]) -> list[Clause]:
@@ -398,12 +407,78 @@ def _labels_of(clause: Sequence[Item], negated: Sequence[bool], lexicon: Lexicon
     return out
 
 
+def _label_groups(clause: Sequence[Item]) -> list[list[int]]:
+    """Indices of runs of adjacent color and shape labels: one noun phrase's labels each."""
+    groups: list[list[int]] = []
+    for k, item in enumerate(clause):
+        if item.kind == "label" and item.role in ("color", "shape"):
+            if groups and groups[-1][-1] == k - 1:
+                groups[-1].append(k)
+            else:
+                groups.append([k])
+    return groups
+
+
+def _group(clause: Sequence[Item], ks: Sequence[int]) -> tuple[tuple[str, str], ...]:
+    return tuple((clause[k].role, clause[k].label) for k in ks)
+
+
 def context_of(items: Sequence[Item], expect: Expect) -> Context:
     """The labels a question's text holds, for recognising echoes in its replies."""
     labels = frozenset(
         (it.role, it.label) for it in items if it.kind == "label" and it.role in ("color", "shape")
     )
-    return Context(labels=labels, expect=expect)
+    landmarks: set[tuple[tuple[str, str], ...]] = set()
+    for clause in split_clauses(items):
+        marks = landmark_marks(clause.items)
+        for ks in _label_groups(clause.items):
+            if all(marks[k] for k in ks):
+                landmarks.add(_group(clause.items, ks))
+    return Context(labels=labels, expect=expect, landmarks=frozenset(landmarks))
+
+
+#: Verbs after a subject that describe it ("the circle is blue"); not "'s", which
+#: is as often a possessive ("the heart's neighbour").
+_COPULAS = frozenset({"is", "was", "looks", "seems", "are"})
+
+
+def _question_echoes(clause: Sequence[Item], context: Context, expect: Expect) -> list[bool]:
+    """Which items of a reply's clause repeat a landmark of the question.
+
+    On a label question, a label group equal to a landmark's ("the red heart"
+    on a question about the object right of the red heart) names that
+    landmark. On any question, a clause whose subject is a landmark ("and the
+    circle is blue") describes it, up to the next assertion ("the star is
+    above it and it's green" still answers green).
+    """
+    marks = [False] * len(clause)
+    for n, ks in enumerate(_label_groups(clause)):
+        if not context.is_landmark(_group(clause, ks)):
+            continue
+        if expect in (None, "object"):
+            for k in ks:
+                marks[k] = True
+        after = clause[ks[-1] + 1] if ks[-1] + 1 < len(clause) else None
+        leading = all(  # "and the circle is ...", not "the one below the circle is ..."
+            _is_word(it, _JOINERS)
+            or (it.kind == "cue" and it.role in ("frame", "correction", "hedge", "chitchat"))
+            for it in clause[: ks[0]]
+        )
+        if n == 0 and leading and after is not None and after.text in _COPULAS:
+            end = next(
+                (j for j in range(ks[-1] + 1, len(clause)) if _is_cue(clause[j], "assertion")),
+                len(clause),
+            )
+            marks[:end] = [True] * end
+    return marks
+
+
+def _bare_assertion(items: Sequence[Item]) -> bool:
+    """Whether a reply is an assertion with nothing asserted: "it is", "it's not", "that's it"."""
+    meaningful = [it for it in items if it.kind != "punct"]
+    return any(_is_cue(it, "assertion") for it in meaningful) and all(
+        it.kind == "cue" and it.role in ("assertion", "negator", "frame") for it in meaningful
+    )
 
 
 def _polarity(clauses: Sequence[Clause], intent: Intent) -> Polarity:
@@ -413,7 +488,7 @@ def _polarity(clauses: Sequence[Clause], intent: Intent) -> Polarity:
         return "yes"
     if _starts_clause(clauses[0], _DENY):
         return "no"
-    return "no" if intent == "deny" else None
+    return {"deny": "no", "affirm": "yes"}.get(intent)
 
 
 def interpret(
@@ -442,6 +517,12 @@ def interpret(
         for item, mark in zip(clause.items, landmarks, strict=True):
             if mark and item.kind == "label" and item.role in ("color", "shape"):
                 echoes.append((item.role, item.label))
+        if context is not None and context.landmarks:
+            repeated = _question_echoes(clause.items, context, expect)
+            for item, mark in zip(clause.items, repeated, strict=True):
+                if mark and not landmarks[clause.items.index(item)] and item.kind == "label":
+                    echoes.append((item.role, item.label))
+            landmarks = [a or b for a, b in zip(landmarks, repeated, strict=True)]
         kept = [it for it, mark in zip(clause.items, landmarks, strict=True) if not mark]
         goes_on = bool(kept) and _is_word(kept[0], _LISTING)
         negated = negation_marks(kept, cues, carried and goes_on)
@@ -513,6 +594,8 @@ def interpret(
         intent = "deny"  # "it's not red" rejects without answering; so does "nope"
     elif any(_starts_clause(c, _AFFIRM) for c in clauses):
         intent = "affirm"
+    elif _bare_assertion(items):  # "it is", "it isn't": a yes or a no to "Is it red?"
+        intent = "deny" if any(cues.negates(it.role, it.text) for it in items) else "affirm"
     else:
         intent = "none"
     polarity = _polarity(clauses, intent)

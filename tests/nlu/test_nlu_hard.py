@@ -352,3 +352,35 @@ def test_cli_takes_the_question(capsys: pytest.CaptureFixture[str]) -> None:
 def test_bad_question_argument_is_an_error(parser: Parser) -> None:
     with pytest.raises(TypeError):
         parser.parse("red", "color", question=3)  # type: ignore[arg-type]
+
+
+def test_a_clause_about_the_questions_landmark_describes_it(parser: Parser) -> None:
+    q = "What is the color of the star to the left of the circle?"
+    assert labels(parser, "red, and the circle is blue", "color", q)[:2] == ("answer", "red")
+    assert labels(parser, "the circle is blue", "color", q)[:2] == ("none", None)
+    below = "What is the color of the object below the star?"
+    text = "the star is above it and it's green"
+    assert labels(parser, text, "color", below)[:2] == ("answer", "green")
+    heart = "What is the label of the object to the right of the red heart?"
+    assert labels(parser, "a green star", "object", heart)[3] == "green star"
+    assert not parser.parse("a red heart", "object", question=heart).has_label
+
+
+@pytest.mark.parametrize(
+    ("text", "intent", "polarity"),
+    [("it is", "affirm", "yes"), ("it's not", "deny", "no"), ("it isn't", "deny", "no"),
+     ("anything but red", "deny", "no")],
+)  # fmt: skip
+def test_bare_assertions_answer_a_yes_no_question(
+    parser: Parser, text: str, intent: str, polarity: str
+) -> None:
+    result = parser.parse(text, "color", question=CONFIRM_RED)
+    assert (result.intent, result.polarity, result.color) == (intent, polarity, None)
+
+
+@pytest.mark.parametrize(
+    ("text", "shape"),
+    [("six sided", "hexagon"), ("the eight-sided one", "octagon"), ("five sided", "pentagon")],
+)
+def test_sided_names_are_polygons(parser: Parser, text: str, shape: str) -> None:
+    assert parser.parse(text, "shape").shape == shape
