@@ -36,6 +36,9 @@ class Labels:
     @classmethod
     def of(cls, pairs: Iterable[tuple[str, str]]) -> Labels:
         """From (kind, label) pairs, each label once per kind, in order."""
+        pairs = list(pairs)
+        if not pairs:
+            return NO_LABELS
         by_kind: dict[str, dict[str, None]] = {kind: {} for kind in KINDS}
         for kind, label in pairs:
             by_kind[kind][label] = None

@@ -32,7 +32,7 @@ from __future__ import annotations
 import itertools
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Literal
+from typing import TYPE_CHECKING, Any, Literal
 
 from curiobot.nlu.cues import CLASS_NAME, INTENT_ROLES, ROLES, CueBook
 from curiobot.nlu.fuzzy import Corrector
@@ -153,6 +153,7 @@ class Pipeline:
         self.matcher: PhraseMatcher = PhraseMatcher(self.nlp.vocab, attr="NORM")
         self.cue_matcher: PhraseMatcher = PhraseMatcher(self.nlp.vocab, attr="NORM")
         self.class_matcher: Matcher = Matcher(self.nlp.vocab)
+        self._class_starts: set[str] = set()  # first words of class patterns
         self._add_patterns()
 
     # -- patterns ---------------------------------------------------------------
@@ -193,7 +194,11 @@ class Pipeline:
         def add(key: str, phrase: str) -> None:
             if CLASS_NAME.search(phrase.replace("<num>", "")):
                 # Word classes multiply spellings; a token pattern keeps them one.
-                self.class_matcher.add(key, self._token_pattern(phrase))
+                patterns = self._token_pattern(phrase)
+                self.class_matcher.add(key, patterns)
+                for pattern in patterns:
+                    first = pattern[0]["NORM"]
+                    self._class_starts.update(first["IN"] if isinstance(first, dict) else [first])
                 return
             variants = [phrase]
             variants += [
@@ -294,7 +299,7 @@ class Pipeline:
         strings = self.nlp.vocab.strings
         found = [(strings[key], start, end) for key, start, end in self.matcher(doc)]
         found += [(strings[key], start, end) for key, start, end in self.cue_matcher(doc)]
-        found += [(strings[key], start, end) for key, start, end in self.class_matcher(doc)]
+        found += self._class_matches(doc)
         found += self._filler_free_matches(doc)
         matches = sorted(found, key=lambda m: (m[1] - m[2], _PRIORITY[m[0]], m[1]))
         for key, start, end in matches:
@@ -314,6 +319,15 @@ class Pipeline:
         items.sort(key=lambda it: it.start)
         return self._merge_color_names(self._repair_slots(items))
 
+    def _class_matches(self, doc: Doc, named: bool = True) -> list[tuple[Any, int, int]]:
+        """Matches of the class patterns; the token Matcher only runs where one may start."""
+        starts = self._class_starts
+        if not any(token.norm_ in starts for token in doc):
+            return []
+        strings = self.nlp.vocab.strings
+        found = self.class_matcher(doc)
+        return [(strings[k] if named else k, s, e) for k, s, e in found]
+
     def _filler_free_matches(self, doc: Doc) -> list[tuple[str, int, int]]:
         """Cue matches found once the filler adverbs are taken out, in `doc`'s indices.
 
@@ -331,7 +345,7 @@ class Pipeline:
             token.norm_ = doc[i].norm_
         strings = self.nlp.vocab.strings
         out: list[tuple[str, int, int]] = []
-        for key, start, end in [*self.cue_matcher(bare), *self.class_matcher(bare)]:
+        for key, start, end in [*self.cue_matcher(bare), *self._class_matches(bare, named=False)]:
             first, last = kept[start], kept[end - 1] + 1
             if last - first > end - start:
                 out.append((strings[key], first, last))
