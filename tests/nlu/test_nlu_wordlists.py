@@ -16,11 +16,14 @@ from curiobot.nlu.fuzzy import Corrector
 from curiobot.nlu.lexicon import build_lexicon
 from curiobot.nlu.wordlists import load_color_names, load_spelling
 
+#: The installed package's data, which the parser reads.
 DATA = Path(curiobot.nlu.__file__).parent / "data"
+#: The generating scripts stay in the source tree; they are not installed.
+TOOLS = Path(__file__).resolve().parents[2] / "nlu" / "tools"
 
 
 def _script(name: str) -> ModuleType:
-    spec = importlib.util.spec_from_file_location(name, DATA / f"{name}.py")
+    spec = importlib.util.spec_from_file_location(name, TOOLS / f"{name}.py")
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
     spec.loader.exec_module(module)
@@ -32,14 +35,14 @@ def test_color_names_file_matches_matplotlib() -> None:
     script = _script("make_color_names")
     assert (DATA / "color_names.txt").read_text(encoding="utf-8") == script.render(
         script.color_names()
-    ), "color_names.txt is stale: run python nlu/data/make_color_names.py"
+    ), "color_names.txt is stale: run python nlu/tools/make_color_names.py"
 
 
 def test_letter_trigrams_file_matches_the_english_tables() -> None:
     script = _script("make_letter_trigrams")
     assert (DATA / "letter_trigrams.txt").read_text(encoding="utf-8") == script.render(
         script.letter_trigrams()
-    ), "letter_trigrams.txt is stale: run python nlu/data/make_letter_trigrams.py"
+    ), "letter_trigrams.txt is stale: run python nlu/tools/make_letter_trigrams.py"
 
 
 def test_color_names_hold_the_survey_and_css() -> None:
