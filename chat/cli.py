@@ -64,15 +64,31 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
+    from curiobot.chat.interrupts import exit_status
+    from curiobot.chat.sanitize import one_line
+
     try:
         return int(args.run(args) or 0)
     except known as exc:
-        print(f"curiobot: error: {exc}", file=sys.stderr)
+        # One line, whatever the message quotes from a file: no newline, no escape code.
+        print(f"curiobot: error: {one_line(exc)}", file=sys.stderr)
         return 2
-    except KeyboardInterrupt:
-        return 130
+    except KeyboardInterrupt as exc:  # Ctrl-C (130) or SIGTERM (143)
+        return exit_status(exc)
     except BrokenPipeError:
+        _quiet_stdout()  # else the interpreter's last flush complains on stderr
         return 0
+
+
+def _quiet_stdout() -> None:
+    """Point stdout at /dev/null, once its reader has gone."""
+    import contextlib
+    import os
+
+    with contextlib.suppress(OSError, ValueError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())
+        os.close(devnull)
 
 
 if __name__ == "__main__":

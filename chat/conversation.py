@@ -166,6 +166,7 @@ class Observer(Protocol):
     def on_line(self, line: RobotLine) -> None: ...
     def on_reply(self, reply: Reply) -> None: ...
     def on_record(self, record: QuestionRecord) -> None: ...
+    def on_persist(self, conversation: Conversation) -> None: ...
     def on_knowledge(self, conversation: Conversation) -> None: ...
     def on_command(self, conversation: Conversation, name: str, argument: str) -> bool: ...
     def on_end(self, conversation: Conversation, summary: Summary) -> None: ...
@@ -182,6 +183,9 @@ class QuietObserver:
 
     def on_record(self, record: QuestionRecord) -> None:
         pass
+
+    def on_persist(self, conversation: Conversation) -> None:
+        """The knowledge changed and is about to be acknowledged: keep it now (--kb)."""
 
     def on_knowledge(self, conversation: Conversation) -> None:
         pass
@@ -279,6 +283,11 @@ class Conversation:
         for obs in self.observers:
             obs.on_line(line)
 
+    def _persist(self) -> None:
+        # Before the robot says what it learned: an answer it acknowledged is on disk.
+        for obs in self.observers:
+            obs.on_persist(self)
+
     def _knowledge_changed(self) -> None:
         for obs in self.observers:
             obs.on_knowledge(self)
@@ -286,8 +295,16 @@ class Conversation:
     # ---- the loop
 
     def run(self) -> Summary:
-        """Talk until the robot knows everything, runs out of questions, or the human leaves."""
+        """Talk until the robot knows everything, runs out of questions, or the human leaves.
+
+        An interrupt (Ctrl-C, SIGTERM) is not the human leaving: the session is
+        wound up (summary, observers' on_end, so that knowledge is saved and a
+        recording written) and the KeyboardInterrupt is raised again, for the
+        command to stop with 130 or 143. A human who leaves by a key press at
+        the prompt returns None from `act` instead.
+        """
         started = self.clock()
+        interrupt: KeyboardInterrupt | None = None
         kb = self.engine.kb
         self.curve.append(kb.percent)
         self.say("known", phrases.known_summary(kb))
@@ -306,12 +323,15 @@ class Conversation:
                 self.curve.append(self.engine.kb.percent)
                 if outcome == "ambiguous" and self.policy.reask:
                     reask_target = selection.query.target
-        except KeyboardInterrupt:
+        except KeyboardInterrupt as exc:
             self.quit_requested = True
+            interrupt = exc
         summary = self._summary(started)
         self.say("summary", phrases.summary_line(summary))
         for obs in self.observers:
             obs.on_end(self, summary)
+        if interrupt is not None:
+            raise interrupt
         return summary
 
     def _turn(self, selection: Selection, reask: bool) -> str:
@@ -359,6 +379,7 @@ class Conversation:
         if intent == "answer" and meaning.has_label():
             before = self.engine.kb.percent
             update = self.engine.tell(answer_of(meaning))
+            self._persist()
             self._record(selection, reask, reply.text, meaning, "answered", asked_at)
             self.say("learned", phrases.learned_line(update, before, self.engine.kb))
             for conflict in phrases.conflict_lines(update):
@@ -401,19 +422,23 @@ class Conversation:
             # The question may name what is undone, so it is withdrawn, then re-chosen.
             self._fail(selection, reask, text, None, "withdrawn", asked_at)
             self.engine.undo()
+            self._persist()
             self.say("info", phrases.undone(self.engine.kb))
             self._knowledge_changed()
             return "withdrawn"
         if name == "forget":
-            label = argument.lower()
+            label = " ".join(argument.lower().split())
             if not label:
                 self.say("info", phrases.FORGET_USAGE)
                 return None
-            if label not in self.engine.kb.known_labels():
-                self.say("info", phrases.not_known(label))
+            refusal = self.engine.kb.forget_refusal(label)
+            if refusal is not None or label not in self.engine.kb.known_labels():
+                parts = self.engine.kb.composition_parts(label)
+                self.say("info", phrases.cannot_forget(label, refusal or "unknown", parts))
                 return None
             self._fail(selection, reask, text, None, "withdrawn", asked_at)
             n = self.engine.forget(label)
+            self._persist()
             self.say("info", phrases.forgot(label, n))
             self._knowledge_changed()
             return "withdrawn"

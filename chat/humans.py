@@ -130,7 +130,7 @@ class ReplyCompleter:
     A completion replaces the word being typed (or, for a label of several
     words, as many of the last words as it continues), so "it's a pi<Tab>"
     gives "it's a pink". After "/forget " only known labels are offered, as
-    nothing else can be forgotten.
+    nothing else can be forgotten, and of those only the ones /forget takes.
     """
 
     def __init__(
@@ -138,17 +138,20 @@ class ReplyCompleter:
         commands: Iterable[str],
         known: Callable[[], Iterable[str]],
         vocabulary: Callable[[], Iterable[str]] = tuple,
+        forgettable: Callable[[], Iterable[str]] | None = None,
     ) -> None:
         self._commands = tuple(f"/{c}" for c in commands)
         self._known = known
         self._vocabulary = vocabulary
+        #: What /forget can take (not white and black, not "red circle"); default: known.
+        self._forgettable = forgettable or known
 
     def candidates(self, text: str) -> list[tuple[str, int]]:
         """(completion, how many characters before the cursor it replaces)."""
         if text.startswith("/") and " " not in text:
             return [(c, len(text)) for c in self._commands if c.startswith(text.lower())]
         if text.lower().startswith("/forget "):
-            return self._labels(text[len("/forget ") :], self._known())
+            return self._labels(text[len("/forget ") :], self._forgettable())
         if text.startswith("/"):
             return []
         return self._labels(text, [*self._known(), *self._vocabulary()])

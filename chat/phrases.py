@@ -118,6 +118,15 @@ def not_known(label: str) -> str:
     return line("not_known", label=label)
 
 
+def cannot_forget(label: str, refusal: str, parts: tuple[str, ...] = ()) -> str:
+    """Why /forget LABEL changed nothing (see KnowledgeBase.forget_refusal)."""
+    if refusal == "preknown":
+        return line("forget_preknown", label=label)
+    if refusal == "composed" and parts:
+        return line("forget_composed", label=label, parts=join_words([f'"{p}"' for p in parts]))
+    return not_known(label)
+
+
 def unknown_command(name: str) -> str:
     return line("unknown_command", name=name)
 

@@ -27,6 +27,7 @@ from curiobot.chat.conversation import (
     RobotLine,
     Summary,
 )
+from curiobot.chat.persistence import KnowledgeSaver
 from curiobot.chat.transcript import (
     HEADER_DEFAULTS,
     ScriptedHuman,
@@ -53,7 +54,12 @@ class ReplayResult:
 
 
 def replay_file(path: str | Path) -> ReplayResult:
-    """Replay one transcript. A malformed one raises TranscriptError."""
+    """Replay one transcript. A malformed one raises TranscriptError.
+
+    A transcript is untrusted input: everything the replay writes (its
+    knowledge file, /save) stays inside a scratch folder that is removed
+    afterwards.
+    """
     transcript = parse_transcript(path)
     with tempfile.TemporaryDirectory(prefix="curiobot-replay-") as work:
         return _replay(transcript, Path(work))
@@ -66,7 +72,7 @@ def _replay(transcript: Transcript, work: Path) -> ReplayResult:
     summary: Summary | None = None
     try:
         while True:
-            engine, conversation_for = _session(transcript, header, kb_path)
+            engine, conversation_for = _session(transcript, header, kb_path, work)
             state = _state_of(engine)
             if human is None:
                 human = ScriptedHuman(transcript, state)
@@ -97,13 +103,22 @@ def _knowledge_file(transcript: Transcript, header: dict[str, str], work: Path) 
     start = header.get("kb-start", "")
     if not name and not start:
         return None
-    path = work / Path(name or "knowledge.json").name
+    base = Path(name).name
+    path = work / (base if base not in ("", ".", "..") else "knowledge.json")
     if start:
         source = transcript.path.parent / start
         if not source.is_file():
             line = transcript.header_lines.get("kb-start", 1)
             raise TranscriptError(f"{transcript.path}:{line}: kb-start file not found: {source}")
-        shutil.copyfile(source, path)
+        from curiobot.chat.errors import UsageError
+        from curiobot.chat.persistence import MAX_KB_BYTES
+        from curiobot.chat.safeio import read_regular
+
+        try:
+            path.write_bytes(read_regular(source, "kb-start file", MAX_KB_BYTES))
+        except UsageError as exc:
+            line = transcript.header_lines.get("kb-start", 1)
+            raise TranscriptError(f"{transcript.path}:{line}: {exc}") from None
     return path
 
 
@@ -115,8 +130,8 @@ def _options(transcript: Transcript, header: dict[str, str], kb: Path | None) ->
     scene = header["scene"].strip()
     kwargs: dict[str, object] = {}
     if scene.startswith("--"):
-        words = shlex.split(scene)
         try:
+            words = shlex.split(scene)
             pairs = dict(zip(words[::2], words[1::2], strict=True))
             kwargs = {"objects": int(pairs.pop("--objects")), "seed": int(pairs.pop("--seed", "0"))}
         except (KeyError, ValueError):
@@ -144,10 +159,11 @@ def _options(transcript: Transcript, header: dict[str, str], kb: Path | None) ->
 
 
 def _session(
-    transcript: Transcript, header: dict[str, str], kb_path: Path | None
+    transcript: Transcript, header: dict[str, str], kb_path: Path | None, work: Path
 ) -> tuple[Engine, Callable[[ScriptedHuman], Conversation]]:
     """Build the engine and a conversation factory exactly as the chat does."""
-    from curiobot.chat.persistence import KnowledgeSaver, read_knowledge_file
+    from curiobot.chat.errors import UsageError
+    from curiobot.chat.persistence import KnowledgeFile, check_fits
     from curiobot.chat.session import load_scene_for_chat
     from curiobot.core.engine import Engine
     from curiobot.core.errors import KnowledgeError
@@ -155,20 +171,34 @@ def _session(
     from curiobot.scenes.model import SceneError
 
     options = _options(transcript, header, kb_path)
+    kb_file: KnowledgeFile | None = None
     try:
-        memory = read_knowledge_file(kb_path) if kb_path is not None else None
+        kb_file = KnowledgeFile.open(kb_path) if kb_path is not None else None
+        memory = kb_file.memory if kb_file is not None else None
         scene = load_scene_for_chat(options)
+        if memory is not None and kb_path is not None:
+            check_fits(memory, kb_path, scene.perceived)
         kb = KnowledgeBase.from_scene(scene.perceived, knows=options.knows, memory=memory)
         engine = Engine(kb, options.strategy, seed=int(header["seed"]), max_level=options.max_level)
-    except (SceneError, KnowledgeError) as exc:
+    except (SceneError, KnowledgeError, UsageError) as exc:
+        if kb_file is not None:
+            kb_file.close()
         raise TranscriptError(f"{transcript.path}:1: {exc}") from None
     robot = Robot(engine)
     policy = Policy(reask=options.reask)
 
     def conversation_for(human: ScriptedHuman) -> Conversation:
-        return Conversation(robot, human, [KnowledgeSaver(kb_path)], policy)
+        return Conversation(robot, human, [_ClosingSaver(kb_file, confine=work)], policy)
 
     return engine, conversation_for
+
+
+class _ClosingSaver(KnowledgeSaver):
+    """The replay's saver: confined to the scratch folder, and unlocks the file at the end."""
+
+    def on_end(self, conversation: Conversation, summary: Summary) -> None:
+        super().on_end(conversation, summary)
+        self.close()
 
 
 def _state_of(engine: Engine) -> Callable[[], State]:
@@ -187,8 +217,14 @@ def _state_of(engine: Engine) -> Callable[[], State]:
 
 # --------------------------------------------------------------------------- recording
 
-#: Robot lines that vary from run to run (times), so a recording leaves them out.
-_UNRECORDED = ("summary",)
+#: Robot lines that vary from run to run (times, the file system's state), so a
+#: recording leaves them out.
+_UNRECORDED = ("summary", "save")
+
+
+def kb_copy_path(record: Path) -> Path:
+    """Where --record FILE copies the knowledge file the session started from."""
+    return record.with_name(record.stem + ".kb.json")
 
 
 class Recorder(QuietObserver):
@@ -206,8 +242,14 @@ class Recorder(QuietObserver):
         self.lines += [f"{key}: {value}" for key, value in _header_for(context).items()]
         kb = context.options.kb
         if kb is not None and kb.is_file():
-            copy = self.path.with_name(self.path.stem + ".kb.json")
-            shutil.copyfile(kb, copy)
+            copy = kb_copy_path(self.path)
+            try:
+                shutil.copyfile(kb, copy)
+            except OSError as exc:
+                from curiobot.chat.errors import UsageError
+                from curiobot.chat.safeio import reason
+
+                raise UsageError(f"cannot write {copy} for --record: {reason(exc)}") from None
             self.lines.append(f"kb-start: {copy.name}")
         self.lines.append("")
 
@@ -223,7 +265,9 @@ class Recorder(QuietObserver):
         self.lines.append(f"expect knowledge {summary.knowledge:.1f}%")
         if summary.complete:
             self.lines.append("expect complete")
-        self.path.write_text("\n".join(self.lines) + "\n", encoding="utf-8")
+        from curiobot.chat.safeio import atomic_write_bytes
+
+        atomic_write_bytes(self.path, ("\n".join(self.lines) + "\n").encode("utf-8"))
 
 
 def _header_for(context: SessionContext) -> dict[str, str]:

@@ -15,12 +15,13 @@ that cannot be opened, an unknown strategy. Each is a one-line error.
 from __future__ import annotations
 
 import argparse
+import math
 import tempfile
 import threading
 import time
 import uuid
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from functools import cache
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
@@ -33,6 +34,7 @@ if TYPE_CHECKING:
 
     from curiobot.chat.conversation import Human
     from curiobot.chat.persistence import EventLog, KnowledgeSaver
+    from curiobot.chat.safeio import FileUse
     from curiobot.chat.terminal import Display, SceneView
     from curiobot.core.engine import Engine
     from curiobot.core.knowledge import KnowledgeBase
@@ -46,6 +48,8 @@ DEFAULT_KNOWS = "pink star, green arrow, blue heart, yellow cross"
 DEFAULT_SCENE = "scene12"
 #: Seconds between the simulated human's turns in a terminal, so a viewer can follow.
 ORACLE_PACE = 0.8
+#: The longest --pace: beyond a minute between turns a demo is not a demo.
+MAX_PACE = 60.0
 
 
 @dataclass(frozen=True, slots=True)
@@ -79,8 +83,10 @@ class ChatOptions:
             raise UsageError("--oracle needs the scene's ground truth: use --scene or --objects")
         if not 1 <= self.max_level <= 3:
             raise UsageError(f"--max-level must be 1, 2 or 3, not {self.max_level}")
-        if self.pace is not None and self.pace < 0:
-            raise UsageError("--pace must not be negative")
+        if self.pace is not None and not (math.isfinite(self.pace) and 0 <= self.pace <= MAX_PACE):
+            raise UsageError(f"--pace must be a number of seconds from 0 to {MAX_PACE:g}")
+        if self.seed is not None and self.seed < 0:
+            raise UsageError(f"--seed must not be negative, got {self.seed}")
 
     @classmethod
     def from_args(cls, args: argparse.Namespace) -> ChatOptions:
@@ -142,26 +148,65 @@ class ChatSession:
     log: EventLog | None
     session_id: str
     parser: BackgroundParser | None = None
+    #: One line for each thing the session could not save (empty when all was saved).
+    lost: list[str] = field(default_factory=list)
 
     def run(self) -> Summary:
-        """Show the scene, talk until done or the person leaves, say where knowledge went."""
-        from curiobot.chat import ui_text
+        """Show the scene, talk until done or the person leaves, say where knowledge went.
 
+        Whatever way it ends (an interrupt too), the last lines tell the truth
+        about the knowledge file and the log; `lost` lists what was not saved.
+        """
         self.display.start()
         if self.options.study:
             self.display.notice(f"Session: {self.session_id}")
         if self.parser is not None:
             self.parser.start()  # spaCy loads while the person reads the first question
         try:
-            summary = self.conversation.run()
+            return self.conversation.run()
         finally:
-            if self.log is not None:
-                self.log.close()
-            if self.parser is not None:
-                self.parser.wait()  # never leave the interpreter with an import half done
-        if self.options.kb is not None and self.options.kb.exists():
-            self.display.notice(ui_text.line("kb_saved_at_end", path=self.options.kb))
-        return summary
+            try:
+                if self.log is not None:
+                    self.log.close()
+                if self.parser is not None:
+                    self.parser.wait()  # never leave the interpreter with an import half done
+                self._report_files()
+            finally:
+                self.saver.close()
+                from curiobot.chat.safeio import remove_temporary
+
+                remove_temporary()
+
+    def _report_files(self) -> None:
+        from curiobot.chat import ui_text
+
+        kb = self.options.kb
+        if kb is not None and self.saver.unsaved:
+            labels = self.saver.unsaved_labels()
+            reason = self.saver.failure
+            if labels:
+                what = ", ".join(labels)
+                line = ui_text.line("kb_not_saved", path=kb, labels=what, reason=reason)
+            else:
+                line = ui_text.line("kb_not_saved_removal", path=kb, reason=reason)
+            self.lost.append(line)
+            self.display.notice(line)
+            recovered = self.saver.recover(self.conversation, self.session_id)
+            if recovered is not None:
+                self.display.notice(ui_text.line("kb_recovery", path=recovered, kb=kb))
+        elif kb is not None and kb.exists():
+            self.display.notice(ui_text.line("kb_saved_at_end", path=kb))
+        if self.log is not None and self.log.unwritten:
+            n = self.log.unwritten
+            line = ui_text.line(
+                "log_not_written",
+                path=self.log.path,
+                n=n,
+                plural="" if n == 1 else "s",
+                reason=self.log.failure,
+            )
+            self.lost.append(line)
+            self.display.notice(line)
 
 
 class BackgroundParser:
@@ -222,26 +267,84 @@ def build_session(
     interactive: bool,
     extra_observers: Sequence[ObserverFactory] = (),
     clock: Callable[[], float] = time.time,
+    outputs: Sequence[FileUse] = (),
 ) -> ChatSession:
-    """Everything one `curiobot chat` needs, checked before anything is shown."""
+    """Everything one `curiobot chat` needs, checked before anything is shown.
+
+    `outputs` names files that extra observers write (--record), so that no
+    output can overwrite an input or another output.
+    """
     from curiobot.chat.persistence import (
-        EventLog,
-        KnowledgeSaver,
+        KnowledgeFile,
+        check_fits,
         check_writable_target,
         read_knowledge_file,
     )
 
     session_id = uuid.uuid4().hex[:12]
     # Cheap checks first: a corrupt --kb must stop us before it could be overwritten.
-    memory: Memory | None = None
+    _check_files(options, outputs)
     if options.kb is not None:
-        memory = read_knowledge_file(options.kb)
+        read_knowledge_file(options.kb)
         check_writable_target(options.kb, "knowledge file")
     if options.log is not None:
         check_writable_target(options.log, "log file")
     _check_strategy(options.strategy)
 
-    scene = load_scene_for_chat(options)
+    # Locked before the slow part, so that a second session on the file is refused at once.
+    kb_file = KnowledgeFile.open(options.kb) if options.kb is not None else None
+    try:
+        scene = load_scene_for_chat(options)
+        memory: Memory | None = None if kb_file is None else kb_file.memory
+        if memory is not None and options.kb is not None:
+            check_fits(memory, options.kb, scene.perceived)
+        parts = (options, scene, memory, kb_file, session_id)
+        return _assemble(*parts, stdin, stdout, interactive, extra_observers, clock)
+    except BaseException:
+        if kb_file is not None:
+            kb_file.close()
+        raise
+
+
+def _check_files(options: ChatOptions, outputs: Sequence[FileUse]) -> None:
+    """No output may be an input or another output (`--kb F --png F` would destroy F)."""
+    from curiobot.chat.safeio import FileUse, check_distinct, check_output_path
+
+    uses: list[FileUse] = []
+    if options.kb is not None:
+        uses.append(FileUse("--kb", options.kb, written=True))
+    if options.scene is not None and Path(options.scene).exists():
+        uses.append(FileUse("--scene", Path(options.scene), written=False))
+    if options.image is not None:
+        uses.append(FileUse("--image", options.image, written=False))
+    if options.log is not None:
+        uses.append(FileUse("--log", options.log, written=True))
+    if options.png is not None:
+        check_output_path(options.png, "picture", make_parents=True)
+        uses.append(FileUse("--png", options.png, written=True))
+        uses.append(FileUse("--png (labeled copy)", _known_png(options.png), written=True))
+    uses.extend(outputs)
+    check_distinct(uses)
+
+
+def _known_png(png: Path) -> Path:
+    return png.with_name(png.stem + "-known.png")
+
+
+def _assemble(
+    options: ChatOptions,
+    scene: LoadedScene,
+    memory: Memory | None,
+    kb_file: Any,
+    session_id: str,
+    stdin: IO[bytes],
+    stdout: IO[str],
+    interactive: bool,
+    extra_observers: Sequence[ObserverFactory],
+    clock: Callable[[], float],
+) -> ChatSession:
+    from curiobot.chat.persistence import EventLog, KnowledgeSaver
+
     kb = _knowledge_base(scene.perceived, options.knows, memory)
     from curiobot.core.engine import Engine
 
@@ -253,8 +356,12 @@ def build_session(
 
     view = _scene_view(scene, options, interactive, session_id)
     display = _display(view, options, interactive, stdout)
-    saver = KnowledgeSaver(options.kb)
-    log = EventLog(options.log, study=options.study, session_id=session_id) if options.log else None
+    saver = KnowledgeSaver(kb_file)
+    log = (
+        EventLog(options.log, study=options.study, session_id=session_id, notice=display.notice)
+        if options.log
+        else None
+    )
     context = SessionContext(options, scene, kb, session_id)
     observers: list[Observer] = [display, saver]
     if log is not None:
@@ -354,19 +461,27 @@ def _scene_view(
     A piped run writes no picture unless asked (--png, /known, /scene), so
     scripts and tests leave nothing behind.
     """
+    from curiobot.chat.safeio import make_parent, reason, remove_at_exit
     from curiobot.chat.terminal import SceneView
+    from curiobot.scenes.model import SceneError
 
-    scratch = Path(tempfile.gettempdir()) / f"curiobot-{session_id}"
+    # Removed when the program ends: a temp folder per session would pile up.
+    scratch = remove_at_exit(Path(tempfile.gettempdir()) / f"curiobot-{session_id}")
     png = options.png
     if png is None and (interactive or options.point):
         png = scratch / "scene.png"
-    known = png.with_name(png.stem + "-known.png") if png is not None else scratch / "known.png"
+    known = _known_png(png) if png is not None else scratch / "known.png"
     view = SceneView(scene.image, scene.perceived, scene.source, png, known, options.point)
     if png is not None:
         from curiobot.scenes.render import write_png
 
-        png.parent.mkdir(parents=True, exist_ok=True)
-        write_png(scene.image, png)
+        make_parent(png, "picture")
+        try:
+            write_png(scene.image, png)
+        except OSError as exc:
+            raise UsageError(f"cannot write picture {png}: {reason(exc)}") from None
+        except SceneError as exc:
+            raise UsageError(f"cannot write picture {png}: {exc}") from None
     return view
 
 
@@ -411,6 +526,9 @@ def _human(
         [c.name for c in ui_text.commands(study=options.study)],
         known=lambda: sorted(engine.kb.known_labels()),
         vocabulary=_vocabulary,
+        forgettable=lambda: [
+            label for label in engine.kb.known_labels() if engine.kb.forget_refusal(label) is None
+        ],
     )
     return humans.KeyboardHuman(completer, notice=display.notice, history=humans.history_path())
 

@@ -11,6 +11,11 @@ Plain mode does not go through rich at all, so no style can leak into a pipe.
 The display prints; the loop does not (chat.conversation). Command answers
 that are robot speech go back through `conversation.say`, so a piped user and
 a transcript see them like any other line.
+
+Labels and file names can come from files, so every line is made
+terminal-safe (chat.sanitize) on its way out. When stdout's reader goes away
+(`| head -3`) the display stops writing and the session goes on: the replies
+still coming in are still learned and saved.
 """
 
 from __future__ import annotations
@@ -25,6 +30,7 @@ import numpy as np
 
 from curiobot.chat import ui_text
 from curiobot.chat.conversation import QuietObserver, Reply, RobotLine
+from curiobot.chat.sanitize import terminal_safe
 
 if TYPE_CHECKING:
     from rich.console import Console, ConsoleOptions, RenderResult
@@ -219,6 +225,8 @@ class Display(QuietObserver):
         self.study = study
         #: Show replies the person did not type (the --oracle demo).
         self.echo_replies = echo_replies
+        #: Set once stdout's reader has gone; nothing more is written.
+        self.output_closed = False
         self._conversation: Conversation | None = None
 
     @property
@@ -233,19 +241,41 @@ class Display(QuietObserver):
 
     def _plain(self, text: str) -> None:
         assert self.plain is not None
-        self.plain.write(text + "\n")
-        self.plain.flush()
+        if self.output_closed:
+            return
+        try:
+            self.plain.write(terminal_safe(text) + "\n")
+            self.plain.flush()
+        except BrokenPipeError:
+            self._close_output()
 
     def _print(self, *renderables: object, style: str | None = None) -> None:
         assert self.console is not None
-        self.console.print(*renderables, style=style, highlight=False)
+        if self.output_closed:
+            return
+        try:
+            self.console.print(*renderables, style=style, highlight=False)
+        except BrokenPipeError:
+            self._close_output()
+
+    def _close_output(self) -> None:
+        """The reader of our output has gone: write no more, and let nothing complain."""
+        import contextlib
+        import os
+
+        self.output_closed = True
+        stream = self.plain if self.plain is not None else getattr(self.console, "file", None)
+        with contextlib.suppress(OSError, ValueError, AttributeError):
+            devnull = os.open(os.devnull, os.O_WRONLY)
+            os.dup2(devnull, stream.fileno())  # type: ignore[union-attr]
+            os.close(devnull)
 
     def notice(self, text: str) -> None:
         """A line from the interface itself (not robot speech), e.g. a refused reply."""
         if self.rich:
             from rich.text import Text
 
-            self._print(Text(text, style="yellow"))
+            self._print(Text(terminal_safe(text), style="yellow"))
         else:
             self._plain(text)
 
@@ -258,13 +288,16 @@ class Display(QuietObserver):
             from rich.text import Text
 
             title = ui_text.line(
-                "scene_title", source=self.view.source, objects=len(self.view.perceived.objects)
+                "scene_title",
+                source=terminal_safe(self.view.source),
+                objects=len(self.view.perceived.objects),
             )
             self._print(Rule(Text(title, style="bold")))
             self._print(SceneDrawing(self.view.image))
             if self.view.png is not None:
                 key = "scene_image_point" if self.view.point else "scene_image"
-                self._print(Text(ui_text.line(key, path=self.view.png), style="dim"))
+                text = terminal_safe(ui_text.line(key, path=self.view.png))
+                self._print(Text(text, style="dim"))
             self._print(Text(ui_text.line("welcome"), style="dim"))
         elif self.view.png is not None:
             key = "scene_image_point" if self.view.point else "scene_image"
@@ -284,7 +317,7 @@ class Display(QuietObserver):
         if line.kind in ("question", "reask"):
             self._print()
         text = Text("robot › ", style="bold cyan")
-        text.append(line.text, style=style)
+        text.append(terminal_safe(line.text), style=style)
         self._print(text)
         if line.kind == "known":
             self._progress()
@@ -296,7 +329,7 @@ class Display(QuietObserver):
             from rich.text import Text
 
             text = Text("human › ", style="bold green")  # the simulated one (--oracle)
-            text.append(reply.text)
+            text.append(terminal_safe(reply.text))
             self._print(text)
         else:
             self._plain(f"> {reply.text}")
@@ -369,13 +402,15 @@ class Display(QuietObserver):
         )
         if self.rich:
             from rich.table import Table
+            from rich.text import Text
 
             table = Table(title=header, title_justify="left", title_style="bold")
             table.add_column("label", style="bold")
             table.add_column("names a")
             table.add_column("objects here", justify="right")
             for row in rows:
-                table.add_row(row.label, row.kind, str(row.count))
+                # Text, not str: a label is not rich markup.
+                table.add_row(Text(terminal_safe(row.label)), row.kind, str(row.count))
             self._print(table)
         else:
             self._plain(header)
@@ -414,6 +449,7 @@ class Display(QuietObserver):
         header = ui_text.line("why_header", n=len(ranking))
         if self.rich:
             from rich.table import Table
+            from rich.text import Text
 
             table = Table(
                 title=header,
@@ -430,7 +466,7 @@ class Display(QuietObserver):
                 chosen = s.query == selection.query
                 table.add_row(
                     str(rank),
-                    s.query.text,
+                    Text(terminal_safe(s.query.text)),
                     fmt_score(s.beta),
                     fmt_score(s.gamma),
                     str(s.alpha),

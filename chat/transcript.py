@@ -13,9 +13,18 @@ import re
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Literal
+from typing import Any, Literal
+
+import regex
 
 from curiobot.chat.conversation import Reply, RobotLine
+
+#: Seconds one `robot /regex/` may take to match a line. A transcript is
+#: untrusted input, and a pattern such as ^(\w+\s?)*$ can take exponential time.
+REGEX_TIMEOUT = 1.0
+#: Transcripts are hand-written text; anything bigger is not one.
+MAX_TRANSCRIPT_BYTES = 5_000_000
+_NUMBER = re.compile(r"[0-9]{1,18}")
 
 #: Header keys and their defaults (the chat's defaults, SPEC section 3).
 HEADER_DEFAULTS: dict[str, str] = {
@@ -43,7 +52,8 @@ class Step:
     #: robot: "exact" | "contains" | "regex" | "not"; assert: the assertion's name.
     mode: str
     text: str
-    pattern: re.Pattern[str] | None = None
+    #: A `regex` pattern (matched with a time limit).
+    pattern: Any = None
     number: float | None = None
     op: str = "=="
 
@@ -108,10 +118,7 @@ def parse_transcript(path: str | Path, text: str | None = None) -> Transcript:
     """Read a transcript; a malformed line raises TranscriptError naming it."""
     p = Path(path)
     if text is None:
-        try:
-            text = p.read_text(encoding="utf-8")
-        except (OSError, UnicodeDecodeError) as exc:
-            raise TranscriptError(f"{p}: cannot read transcript: {exc}") from None
+        text = _read(p)
     header: dict[str, str] = dict(HEADER_DEFAULTS)
     header_lines: dict[str, int] = {}
     steps: list[Step] = []
@@ -138,14 +145,36 @@ def parse_transcript(path: str | Path, text: str | None = None) -> Transcript:
         )
     if not any(s.kind == "human" for s in steps) and not any(s.kind == "robot" for s in steps):
         raise TranscriptError(f"{p}:1: the transcript has no human or robot lines")
-    for key in ("seed", "max-level"):
-        if not header[key].lstrip("-").isdigit():
-            line = header_lines.get(key, 1)
-            raise TranscriptError(f"{p}:{line}: '{key}:' must be an integer, got {header[key]!r}")
-    if header["reask"] not in ("on", "off"):
-        line = header_lines.get("reask", 1)
-        raise TranscriptError(f"{p}:{line}: 'reask:' must be on or off")
+    for key in ("seed", "max-level", "reask"):
+        problem = _bad_setting(key, header[key])
+        if problem:
+            raise TranscriptError(f"{p}:{header_lines.get(key, 1)}: {problem}")
     return Transcript(p, header, header_lines, tuple(steps))
+
+
+def _read(p: Path) -> str:
+    from curiobot.chat.errors import UsageError
+    from curiobot.chat.safeio import read_regular
+
+    try:
+        raw = read_regular(p, "transcript", MAX_TRANSCRIPT_BYTES)
+    except FileNotFoundError:
+        raise TranscriptError(f"{p}: cannot read transcript: file not found") from None
+    except UsageError as exc:
+        raise TranscriptError(f"{p}: {exc}") from None
+    try:
+        return raw.decode("utf-8")
+    except UnicodeDecodeError:
+        raise TranscriptError(f"{p}: cannot read transcript: not UTF-8 text") from None
+
+
+def _bad_setting(key: str, value: str) -> str | None:
+    """What is wrong with a header (or restart) setting that must be a number or on/off."""
+    if key in ("seed", "max-level") and not _NUMBER.fullmatch(value):
+        return f"'{key}:' must be a whole number from 0 up, got {value!r}"
+    if key == "reask" and value not in ("on", "off"):
+        return f"'reask:' must be on or off, got {value!r}"
+    return None
 
 
 def _parse_step(path: Path, n: int, line: str) -> Step | None:
@@ -161,8 +190,8 @@ def _parse_step(path: Path, n: int, line: str) -> Step | None:
             if body.endswith("/") and len(body) > 1:
                 body = body[:-1]
             try:
-                pattern = re.compile(body)
-            except re.error as exc:
+                pattern = regex.compile(body)
+            except (regex.error, ValueError, OverflowError, RecursionError) as exc:
                 raise TranscriptError(f"{path}:{n}: bad regular expression: {exc}") from None
         return Step(n, "robot", mode, body, pattern)
     if m := _EXPECT.match(line):
@@ -170,10 +199,13 @@ def _parse_step(path: Path, n: int, line: str) -> Step | None:
     if m := _RESTART.match(line):
         overrides = (m["text"] or "").strip()
         for item in filter(None, (part.strip() for part in overrides.split(";"))):
-            key, sep, _ = item.partition("=")
+            key, sep, value = item.partition("=")
             if not sep or key.strip() not in RESTART_KEYS:
                 keys = ", ".join(RESTART_KEYS)
                 raise TranscriptError(f"{path}:{n}: restart takes 'key=value; ...', keys: {keys}")
+            problem = _bad_setting(key.strip(), value.strip())
+            if problem:
+                raise TranscriptError(f"{path}:{n}: restart: {problem}")
         return Step(n, "restart", "restart", overrides)
     return None
 
@@ -239,7 +271,7 @@ def check_block(path: Path, steps: Sequence[Step], said: Sequence[str]) -> Misma
                 )
             continue
         for i in range(pos, len(said)):
-            if _matches(step, said[i]):
+            if _matches(path, step, said[i]):
                 pos = i + 1
                 break
         else:
@@ -249,13 +281,19 @@ def check_block(path: Path, steps: Sequence[Step], said: Sequence[str]) -> Misma
     return None
 
 
-def _matches(step: Step, text: str) -> bool:
+def _matches(path: Path, step: Step, text: str) -> bool:
     if step.mode == "exact":
         return text == step.text
     if step.mode == "contains":
         return step.text in text
     assert step.pattern is not None
-    return step.pattern.search(text) is not None
+    try:
+        return step.pattern.search(text, timeout=REGEX_TIMEOUT) is not None
+    except TimeoutError:
+        raise TranscriptError(
+            f"{path}:{step.line}: the regular expression /{step.text}/ took over "
+            f"{REGEX_TIMEOUT:g} s to match; simplify it"
+        ) from None
 
 
 def _describe(step: Step) -> str:

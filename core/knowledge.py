@@ -593,14 +593,39 @@ class KnowledgeBase:
         self.version += 1
         return old
 
+    def forget_refusal(self, label: str) -> str | None:
+        """Why `forget(label)` would refuse: "preknown", "composed" or "unknown"; None if it won't.
+
+        The preknown labels (white and black) are the robot's from the start,
+        not taught, so they cannot be forgotten; a compositional label ("red
+        circle") is its features' labels, which are what can be forgotten.
+        """
+        name = " ".join(str(label).lower().split())
+        if any(name in f.preknown for f in self.features):
+            return "preknown"
+        if any(name in labels for labels in self._labels) or name in self._object_labels.values():
+            return None
+        if any(m.label == name for m in self._carried.models) or any(
+            o.label == name for o in self._carried.objects
+        ):
+            return None
+        return "composed" if self._composition_parts(name) else "unknown"
+
+    def composition_parts(self, label: str) -> tuple[str, ...]:
+        """The feature labels a compositional label is made of here; () if it is not one."""
+        return self._composition_parts(" ".join(str(label).lower().split()))
+
     def forget(self, label: str) -> int:
         """Forget one label everywhere: its instances, object labels and models.
 
         Returns how many instances (and object-label combinations) it unlabels;
         a label known only through models returns 0. A label the robot does not
-        know, or a compositional object label, is a KnowledgeError.
+        know, a compositional object label, or a preknown label (white, black)
+        is a KnowledgeError, and nothing changes.
         """
         name = " ".join(str(label).lower().split())
+        if self.forget_refusal(name) == "preknown":
+            raise KnowledgeError(f"{name!r} is known from the start and cannot be forgotten")
         snap = self._snapshot()
         count = 0
         for labels in self._labels:

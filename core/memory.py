@@ -16,6 +16,7 @@ import json
 import math
 import os
 import tempfile
+import unicodedata
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -90,6 +91,9 @@ class Memory:
             doc = json.loads(text)
         except json.JSONDecodeError as exc:
             raise KnowledgeError(f"not valid JSON (line {exc.lineno}: {exc.msg})") from None
+        except RecursionError:
+            # json recurses once per nesting level; no knowledge file nests more than four.
+            raise KnowledgeError("JSON nested too deeply to be a knowledge file") from None
         return cls.from_json(doc)
 
     @classmethod
@@ -124,12 +128,38 @@ class Memory:
             values = o.get("values")
             if not isinstance(values, Mapping) or not values:
                 raise KnowledgeError(f"{where} needs a non-empty 'values' object")
+            if any(_has_control(str(name)) for name in values):
+                raise KnowledgeError(f"{where} has control characters in a feature name")
             parts = tuple(
                 (str(name), _vector({"value": v}, f"{where} {name}"))
                 for name, v in sorted(values.items())
             )
             objects.append(ObjectModel(_text(o, "label", where), parts))
-        return cls(tuple(models), tuple(objects))
+        memory = cls(tuple(models), tuple(objects))
+        memory.check_dimensions({})
+        return memory
+
+    def check_dimensions(self, dims: Mapping[str, int]) -> None:
+        """Refuse vectors of the wrong length: `dims` gives a feature's length where known.
+
+        Without a length for a feature, its vectors must at least agree with
+        each other; a model that could never be compared with a measured value
+        is a corrupt file, not something to fail on mid-session.
+        """
+        seen: dict[str, tuple[int, str]] = {f: (n, "this scene's values") for f, n in dims.items()}
+        items = [
+            (m.feature, m.value, f"model {i} ({m.label!r})")
+            for i, m in enumerate(self.models)
+        ]
+        for i, o in enumerate(self.objects):
+            items += [(name, v, f"object model {i} ({o.label!r}) {name}") for name, v in o.values]
+        for feature, value, where in items:
+            expected = seen.setdefault(feature, (len(value), where))
+            if len(value) != expected[0]:
+                raise KnowledgeError(
+                    f"{where} has a {feature} vector of {len(value)} numbers, "
+                    f"but {expected[1]} have {expected[0]}"
+                )
 
     def save(self, path: str | Path) -> None:
         """Write the file atomically, so that a crash never leaves half a file."""
@@ -174,7 +204,20 @@ def _text(doc: Mapping[str, Any], key: str, where: str) -> str:
     value = doc.get(key)
     if not isinstance(value, str) or not value.strip():
         raise KnowledgeError(f"{where} needs a non-empty text field {key!r}")
+    if _has_control(value):
+        # Such a label would reach the terminal raw wherever it is shown.
+        raise KnowledgeError(f"{where} has control characters in its field {key!r}")
     return " ".join(value.lower().split())
+
+
+#: Bidirectional overrides and isolates and the line separators: as unsafe to print as C0/C1.
+_INVISIBLE = frozenset(
+    "\u061c\u200e\u200f\u202a\u202b\u202c\u202d\u202e\u2066\u2067\u2068\u2069\u2028\u2029"
+)
+
+
+def _has_control(text: str) -> bool:
+    return any(unicodedata.category(ch) == "Cc" or ch in _INVISIBLE for ch in text)
 
 
 def _vector(doc: Mapping[str, Any], where: str) -> Value:

@@ -16,6 +16,7 @@ Seeds (SeedSequence entropy, so that streams never overlap):
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
 import time
@@ -163,9 +164,11 @@ def log_name(task: SceneTask, strategy: str) -> str:
 
 
 def write_log(path: Path, records: Sequence[QuestionRecord]) -> None:
-    with path.open("w", encoding="utf-8") as fh:
-        for r in records:
-            fh.write(json.dumps(r.to_json()) + "\n")
+    from curiobot.chat.safeio import atomic_write_bytes
+
+    # Atomic: a batch stopped mid-write leaves no log that looks whole and is not.
+    text = "".join(json.dumps(r.to_json()) + "\n" for r in records)
+    atomic_write_bytes(path, text.encode("utf-8"))
 
 
 @dataclass(frozen=True, slots=True)
@@ -304,7 +307,13 @@ def _worker_init() -> None:
     OpenCV's thread count is left alone on purpose: in a forked child,
     cv2.setNumThreads waits for the parent's pool threads, which do not exist
     there, and hangs.
+
+    Signals: a worker leaves Ctrl-C to the parent, dies on the SIGTERM of the
+    pool's terminate, and dies with the parent (chat.interrupts).
     """
+    from curiobot.chat.interrupts import worker_signals
+
+    worker_signals()
     for var in ("OMP_NUM_THREADS", "OPENBLAS_NUM_THREADS", "MKL_NUM_THREADS"):
         os.environ.setdefault(var, "1")
 
@@ -366,10 +375,12 @@ def run_batch(
         log_dir.mkdir(parents=True, exist_ok=True)
     started = time.perf_counter()
     outcomes: list[SceneOutcome] = []
-    for outcome in iter_outcomes(tasks, config, jobs=jobs, log_dir=log_dir):
-        outcomes.append(outcome)
-        if progress is not None:
-            progress(outcome)
+    # closing(): an interrupt in `progress` must still end the pool (its workers) at once.
+    with contextlib.closing(iter_outcomes(tasks, config, jobs=jobs, log_dir=log_dir)) as stream:
+        for outcome in stream:
+            outcomes.append(outcome)
+            if progress is not None:
+                progress(outcome)
     wall = time.perf_counter() - started
     runs = sort_runs((r for o in outcomes for r in o.runs), config.strategies)
     per_strategy = {

@@ -8,17 +8,37 @@ initial subset, the oracle and the tie-breaks; `--objects` then picks which of
 them. Initial knowledge: `--initial K` objects of each scene drawn from the
 scene seed (4 by default), or `--knows "pink star, ..."` (the default for
 `--bundled`, as in the paper's Sec. 4.2, is the paper's four objects).
+
+Output: every file is made in a staging folder inside DIR and moved into DIR
+when the batch has finished, results.json last, so that DIR never holds a
+result file that looks complete and is not. Outputs of an earlier batch in DIR
+are removed when the work starts. Ctrl-C or SIGTERM stops the batch (and its
+worker processes): the runs finished so far are kept in
+DIR/results.partial.json, marked incomplete, one line says so, and the exit
+status is 130 or 143. --out and --log-dir are checked before any work starts.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
+import json
+import shutil
 import sys
+import tempfile
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from curiobot.chat.errors import UsageError
 
+if TYPE_CHECKING:
+    from curiobot.chat.batch.config import BatchConfig, SceneTask
+    from curiobot.chat.batch.results import RunResult
+
 DEFAULT_OUT = "batch-out"
+#: What a batch writes into --out; an earlier batch's copies go when a new one starts.
+OUTPUT_FILES = ("results.json", "results.csv", "timings.json", "summary.md")
+PARTIAL_FILE = "results.partial.json"
 
 
 def _sizes(text: str) -> tuple[int, ...]:
@@ -182,18 +202,6 @@ def tasks_from(args: argparse.Namespace):  # -> list[SceneTask]
 
 
 def run(args: argparse.Namespace) -> int:
-    from rich.console import Console
-    from rich.progress import (
-        BarColumn,
-        MofNCompleteColumn,
-        Progress,
-        TextColumn,
-        TimeElapsedColumn,
-        TimeRemainingColumn,
-    )
-
-    from curiobot.chat.batch.report import write_outputs
-    from curiobot.chat.batch.runner import SceneOutcome, run_batch
     from curiobot.core.errors import KnowledgeError
     from curiobot.core.strategies import get_strategy
 
@@ -205,10 +213,98 @@ def run(args: argparse.Namespace) -> int:
         except KnowledgeError as exc:
             raise UsageError(str(exc)) from None
     out: Path = args.out
+    _ready_folder(out, "output directory")
+    if args.log_dir is not None:
+        _ready_folder(args.log_dir, "--log-dir")
+    from curiobot.chat import interrupts
+
+    interrupts.handle_sigterm()  # SIGTERM stops the batch like Ctrl-C (exit 143)
+    staging = Path(tempfile.mkdtemp(prefix=".curiobot-batch-", dir=out))
     try:
-        out.mkdir(parents=True, exist_ok=True)
+        return _run(args, config, tasks, out, staging)
+    finally:
+        shutil.rmtree(staging, ignore_errors=True)
+
+
+def _ready_folder(folder: Path, what: str) -> None:
+    """Make the folder and prove a file can be made in it, before any work starts."""
+    from curiobot.chat.safeio import probe_directory, reason
+
+    if folder.exists() and not folder.is_dir():
+        raise UsageError(f"{what} {folder} is not a directory")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise UsageError(f"cannot create the output directory {out}: {exc.strerror}") from None
+        raise UsageError(f"cannot create the {what} {folder}: {reason(exc)}") from None
+    probe_directory(folder, what)
+
+
+def _remove_earlier_outputs(out: Path) -> None:
+    from curiobot.chat.batch.plots import PLOT_FILES
+
+    for name in (*OUTPUT_FILES, *PLOT_FILES, PARTIAL_FILE):
+        with contextlib.suppress(FileNotFoundError, IsADirectoryError):
+            (out / name).unlink()
+
+
+def _commit(written: list[Path], out: Path) -> list[Path]:
+    """Move the staged outputs into `out`, results.json last, with Ctrl-C held back."""
+    from curiobot.chat.interrupts import deferred
+
+    order = sorted(written, key=lambda p: p.name == "results.json")
+    with deferred():
+        for path in order:
+            path.replace(out / path.name)
+    return [out / p.name for p in written]
+
+
+def _keep_partial(
+    out: Path,
+    runs: list[RunResult],
+    strategies: tuple[str, ...],
+    total: int,
+    settings: dict[str, object],
+    signal_name: str,
+) -> Path | None:
+    """results.partial.json: the finished runs, plainly marked as an interrupted batch."""
+    from curiobot.chat.batch.results import results_document, sort_runs
+    from curiobot.chat.safeio import atomic_write_bytes
+
+    doc = {
+        "complete": False,
+        "interrupted_by": signal_name,
+        "runs_finished": len(runs),
+        "runs_planned": total,
+        **results_document(sort_runs(runs, strategies), settings),
+    }
+    path = out / PARTIAL_FILE
+    try:
+        atomic_write_bytes(path, (json.dumps(doc, indent=1) + "\n").encode("utf-8"))
+    except OSError:
+        return None
+    return path
+
+
+def _run(
+    args: argparse.Namespace,
+    config: BatchConfig,
+    tasks: list[SceneTask],
+    out: Path,
+    staging: Path,
+) -> int:
+    from rich.console import Console
+    from rich.progress import (
+        BarColumn,
+        MofNCompleteColumn,
+        Progress,
+        TextColumn,
+        TimeElapsedColumn,
+        TimeRemainingColumn,
+    )
+
+    from curiobot.chat import interrupts
+    from curiobot.chat.batch.report import write_outputs
+    from curiobot.chat.batch.runner import SceneOutcome, run_batch
 
     err = Console(stderr=True)
     total = len(tasks) * len(config.strategies)
@@ -221,20 +317,40 @@ def run(args: argparse.Namespace) -> int:
         # No refresh thread (auto_refresh=False): worker processes are forked while
         # the bar is live, and a thread holding a lock at fork time can hang a child.
         job = bar.add_task("runs", total=total)
+        finished: list[RunResult] = []
 
         def advance(outcome: SceneOutcome) -> None:
+            finished.extend(outcome.runs)
             bar.advance(job, len(outcome.runs))
             bar.refresh()
 
-        result = run_batch(tasks, config, jobs=args.jobs, log_dir=args.log_dir, progress=advance)
-    settings = {
-        "scenes": None if args.bundled else args.scenes,
-        "objects": sorted({t.objects for t in tasks}),
-        "seed": args.seed,
-        "bundled": args.bundled,
-        **config.to_json(),
-    }
-    written = write_outputs(out, result, config.strategies, settings, plots=not args.no_plots)
+        settings = {
+            "scenes": None if args.bundled else args.scenes,
+            "objects": sorted({t.objects for t in tasks}),
+            "seed": args.seed,
+            "bundled": args.bundled,
+            **config.to_json(),
+        }
+        try:
+            _remove_earlier_outputs(out)
+            result = run_batch(
+                tasks, config, jobs=args.jobs, log_dir=args.log_dir, progress=advance
+            )
+            staged = write_outputs(
+                staging, result, config.strategies, settings, plots=not args.no_plots
+            )
+            written = _commit(staged, out)
+        except KeyboardInterrupt as exc:
+            bar.stop()
+            name = interrupts.signal_name(exc)
+            kept = _keep_partial(out, finished, config.strategies, total, settings, name)
+            where = f"kept in {kept}" if kept is not None else "nothing kept"
+            print(
+                f"curiobot: interrupted by {name}: {len(finished)} of {total} runs finished, "
+                f"{where}; no results.json written",
+                file=sys.stderr,
+            )
+            return interrupts.exit_status(exc)
     if not args.quiet:
         from curiobot.chat.batch.report import print_report, report_console
 

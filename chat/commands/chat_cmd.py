@@ -2,19 +2,25 @@
 
 In a terminal it is an interactive chat (prompt_toolkit for input, rich for
 output); with stdin or stdout not a terminal it reads one reply per line and
-writes one plain line per robot utterance (SPEC section 3). Ctrl-C, Ctrl-D and
-/quit all end the session with exit code 0, knowledge saved with --kb.
+writes one plain line per robot utterance (SPEC section 3). Ctrl-D, /quit and
+Ctrl-C at the prompt end the session with exit code 0, knowledge saved with
+--kb. A SIGINT or SIGTERM from outside (a piped session, `kill`) ends it the
+same way but exits 130 or 143. Exit 1 means the session ran, but something
+could not be saved; the last lines say what.
 """
 
 from __future__ import annotations
 
 import argparse
-import contextlib
-import signal
 import sys
-from types import FrameType
+from pathlib import Path
+from typing import TYPE_CHECKING
 
+from curiobot.chat.commands import seed
 from curiobot.chat.session import DEFAULT_KNOWS, ObserverFactory
+
+if TYPE_CHECKING:
+    from curiobot.chat.safeio import FileUse
 
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -34,7 +40,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         "--image", metavar="FILE.png", help="a picture of flat-colored shapes on white"
     )
     source.add_argument("--objects", type=int, metavar="N", help="a generated scene of N objects")
-    source.add_argument("--seed", type=int, metavar="S", help="the generated scene's seed")
+    source.add_argument("--seed", type=seed, metavar="S", help="the generated scene's seed")
     p.add_argument(
         "--knows",
         default=DEFAULT_KNOWS,
@@ -75,8 +81,6 @@ def extra_observers(args: argparse.Namespace) -> list[ObserverFactory]:
     """
     factories: list[ObserverFactory] = []
     if args.record:
-        from pathlib import Path
-
         from curiobot.chat.persistence import check_writable_target
         from curiobot.chat.replay import recorder_factory
 
@@ -86,27 +90,41 @@ def extra_observers(args: argparse.Namespace) -> list[ObserverFactory]:
     return factories
 
 
-def _interrupt(signum: int, frame: FrameType | None) -> None:
-    raise KeyboardInterrupt  # SIGTERM ends the session like Ctrl-C: cleanly, knowledge saved
+def extra_outputs(args: argparse.Namespace) -> list[FileUse]:
+    """Files the extra observers write, checked against the session's own files."""
+    from curiobot.chat.safeio import FileUse
+
+    uses: list[FileUse] = []
+    if args.record:
+        from curiobot.chat.replay import kb_copy_path
+
+        path = Path(args.record).expanduser()
+        uses.append(FileUse("--record", path, written=True))
+        if args.kb:
+            uses.append(FileUse("--record (knowledge copy)", kb_copy_path(path), written=True))
+    return uses
 
 
 def run(args: argparse.Namespace) -> int:
+    from curiobot.chat import interrupts
+    from curiobot.chat.sanitize import one_line
     from curiobot.chat.session import ChatOptions, build_session
 
     options = ChatOptions.from_args(args)
-    signal.signal(signal.SIGTERM, _interrupt)
+    # SIGTERM ends the session like Ctrl-C: cleanly, knowledge saved, then exit 143.
+    interrupts.handle_sigterm()
     interactive = sys.stdin.isatty() and sys.stdout.isatty()
+    session = build_session(
+        options,
+        stdin=sys.stdin.buffer,
+        stdout=sys.stdout,
+        interactive=interactive,
+        extra_observers=extra_observers(args),
+        outputs=extra_outputs(args),
+    )
     try:
-        session = build_session(
-            options,
-            stdin=sys.stdin.buffer,
-            stdout=sys.stdout,
-            interactive=interactive,
-            extra_observers=extra_observers(args),
-        )
-    except KeyboardInterrupt:
-        return 0  # left before the first question: nothing learned, nothing to save
-    # A second Ctrl-C while finishing: knowledge was saved at every update already.
-    with contextlib.suppress(KeyboardInterrupt):
-        session.run()
-    return 0
+        session.run()  # an interrupt is raised on (exit 130 or 143), after the session is wound up
+    finally:
+        if session.lost:
+            print(f"curiobot: error: {one_line(' '.join(session.lost))}", file=sys.stderr)
+    return 1 if session.lost else 0

@@ -4,7 +4,8 @@ One row per learned label: the feature it names, how many models (learned
 values) back it, and a readable form of the first one (a color as CIELAB, a
 shape by its descriptor's length). A rich table in a terminal, plain
 tab-separated lines when piped. A missing, unreadable or corrupt file is a
-one-line error and exit code 2.
+one-line error and exit code 2. Labels with control characters are refused
+when the file is read, and everything shown is made terminal-safe as well.
 """
 
 from __future__ import annotations
@@ -85,6 +86,7 @@ def _swatches(memory: Memory, rows: list[Row]) -> list[Text]:
 
 def run(args: argparse.Namespace) -> int:
     from curiobot.chat.persistence import read_knowledge_file
+    from curiobot.chat.sanitize import terminal_safe as safe
 
     path = Path(args.file)
     memory = read_knowledge_file(path)
@@ -92,22 +94,25 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError(f"knowledge file not found: {path}")
     rows = rows_of(memory)
     out = sys.stdout
+    shown = safe(str(path))
     if not out.isatty():
-        out.write(f"{path}: {len(rows)} labels\n")
+        out.write(f"{shown}: {len(rows)} labels\n")
         for r in rows:
-            out.write(f"{r.label}\t{r.kind}\t{r.models}\t{r.value}\n")
+            out.write(f"{safe(r.label)}\t{safe(r.kind)}\t{r.models}\t{safe(r.value)}\n")
         return 0
     from rich.console import Console
     from rich.table import Table
     from rich.text import Text
 
-    table = Table(title=f"{path}: {len(rows)} labels", title_justify="left")
+    # Text, not str: a str cell would be read as rich markup ("[blink]...").
+    table = Table(title=Text(f"{shown}: {len(rows)} labels"), title_justify="left")
     table.add_column("label", style="bold")
     table.add_column("names a")
     table.add_column("models", justify="right")
     table.add_column("learned value")
     for r, swatch in zip(rows, _swatches(memory, rows), strict=True):
-        table.add_row(r.label, r.kind, str(r.models), Text.assemble(swatch, r.value))
+        value = Text.assemble(swatch, safe(r.value))
+        table.add_row(Text(safe(r.label)), Text(safe(r.kind)), str(r.models), value)
     Console(highlight=False).print(table)
     if not rows:
         Console(highlight=False).print("It holds no labels yet.")

@@ -1,6 +1,9 @@
 """`curiobot replay FILE...`: run scripted transcripts (docs/transcripts.md).
 
-Exit 0 when all pass, 1 on any mismatch, 2 when a transcript is malformed.
+Exit 0 when all pass, 1 on any mismatch, 2 when a transcript is malformed or
+cannot be run. One bad file never stops the others: each is reported, and a
+summary line ends the output. A transcript is untrusted input, so everything
+printed from it is made terminal-safe first.
 """
 
 from __future__ import annotations
@@ -21,23 +24,33 @@ def add_parser(sub: Any) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
+    from curiobot.chat.errors import UsageError
     from curiobot.chat.replay import replay_file
+    from curiobot.chat.sanitize import one_line, terminal_safe
     from curiobot.chat.transcript import TranscriptError
+    from curiobot.core.errors import KnowledgeError
+    from curiobot.scenes.model import SceneError
 
+    # What a bad transcript can raise; each ends that file only.
+    bad_file = (TranscriptError, UsageError, SceneError, KnowledgeError, OSError, RecursionError)
     failed = malformed = 0
     for name in args.files:
+        shown = terminal_safe(name)
         try:
             result = replay_file(name)
-        except TranscriptError as exc:
+        except bad_file as exc:
             malformed += 1
-            print(f"curiobot: error: {exc}", file=sys.stderr)
+            print(f"curiobot: error: {one_line(exc)}", file=sys.stderr)
+            print(f"ERROR {shown}")
             continue
         if result.ok:
-            print(f"PASS {name}")
+            print(f"PASS {shown}")
         else:
             failed += 1
-            print(f"FAIL {name}")
-            print(result.report)
+            print(f"FAIL {shown}")
+            for line in result.report.splitlines():
+                print(terminal_safe(line))
+        sys.stdout.flush()
     total = len(args.files)
     print(f"{total - failed - malformed} passed, {failed} failed, {malformed} malformed")
     if malformed:

@@ -12,6 +12,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
+from curiobot.chat.commands import seed
 from curiobot.chat.errors import UsageError
 
 
@@ -22,7 +23,7 @@ def add_parser(subparsers: Any) -> None:
 
     new = sub.add_parser("new", help="generate a seeded scene file")
     new.add_argument("--objects", type=int, required=True, metavar="N", help="number of objects")
-    new.add_argument("--seed", type=int, required=True, metavar="S", help="random seed")
+    new.add_argument("--seed", type=seed, required=True, metavar="S", help="random seed")
     new.add_argument("--out", required=True, metavar="FILE.json", help="scene file to write")
     new.add_argument("--png", metavar="FILE.png", help="also write the rendered image")
     new.add_argument("--palette", choices=("default", "extended"), default="default")
@@ -57,6 +58,7 @@ def run_new(args: argparse.Namespace) -> int:
 
     if (args.width is None) != (args.height is None):
         raise UsageError("give --width and --height together")
+    _check_files(("--out", args.out, True), ("--png", args.png, True))
     scene = scene_for_seed(
         args.objects, args.seed, palette=args.palette, width=args.width, height=args.height
     )
@@ -70,6 +72,7 @@ def run_new(args: argparse.Namespace) -> int:
 
 
 def run_show(args: argparse.Namespace) -> int:
+    _check_files(("SCENE", args.scene, False), ("--png", args.png, True))
     scene = _load(args.scene)
     if args.png:
         _write_png(scene, args.png)
@@ -85,6 +88,7 @@ def run_perceive(args: argparse.Namespace) -> int:
     from curiobot.scenes.model import save_scene
     from curiobot.scenes.perception import perceive_file
 
+    _check_files(("IMAGE", args.image, False), ("--out", args.out, True))
     scene = perceive_file(args.image)
     _write(lambda p: save_scene(scene, p), args.out)
     colors = len({o.color_instance for o in scene.objects})
@@ -94,6 +98,14 @@ def run_perceive(args: argparse.Namespace) -> int:
         f"{colors} color instances, {shapes} shape instances"
     )
     return 0
+
+
+def _check_files(*uses: tuple[str, str | None, bool]) -> None:
+    """No output may overwrite the input or the other output; refused before any work."""
+    from curiobot.chat.safeio import FileUse, check_distinct
+
+    given = [FileUse(option, Path(path), written) for option, path, written in uses if path]
+    check_distinct([u for u in given if u.written or u.path.exists()])
 
 
 def _write(save: Any, path: str) -> None:

@@ -195,7 +195,7 @@ def test_resuming_in_a_new_scene_uses_what_was_learned(tmp_path: Path) -> None:
     assert not (learned - here) & set(re.findall(r"[a-z]+", known))
 
 
-def test_sigint_while_waiting_for_a_piped_reply_saves_and_exits_0(tmp_path: Path) -> None:
+def test_sigint_while_waiting_for_a_piped_reply_saves_and_exits_130(tmp_path: Path) -> None:
     kb = tmp_path / "kb.json"
     oracle = Oracle(load_bundled("scene12"), np.random.default_rng(2))
     chat = PipedChat(["chat", "--kb", str(kb)], tmp_path, chat_env(tmp_path))
@@ -204,7 +204,7 @@ def test_sigint_while_waiting_for_a_piped_reply_saves_and_exits_0(tmp_path: Path
     saved = json.loads(kb.read_text())
     chat.proc.send_signal(signal.SIGINT)
     code, err = chat.finish()
-    assert code == 0 and "Traceback" not in err
+    assert code == 130 and "Traceback" not in err
     assert any(line.startswith("Done: 2 questions asked") for line in chat.lines)
     assert json.loads(kb.read_text()) == saved
 
@@ -214,7 +214,7 @@ def test_sigterm_ends_like_ctrl_c(tmp_path: Path) -> None:
     chat.question()
     chat.proc.send_signal(signal.SIGTERM)
     code, err = chat.finish()
-    assert code == 0 and err == ""
+    assert code == 143 and err == ""
     assert chat.lines[-1].startswith("Done: 1 question asked")
 
 

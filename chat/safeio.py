@@ -1,0 +1,307 @@
+"""Careful file handling for everything a person's teaching depends on.
+
+- `read_regular` opens a file without blocking and refuses anything that is
+  not a regular file (a FIFO would hang the read, /dev/zero would fill
+  memory), with a size limit, so that a hostile path is one clear error.
+- `atomic_write_bytes` replaces a file so that a reader (or a crash) sees the
+  old file or the new one, never half; it writes through a symlink to its
+  target instead of replacing the link.
+- `check_distinct` refuses outputs that would overwrite an input or another
+  output (`--kb F --record F`), before anything is written.
+- `lock_file` takes the lock that keeps two sessions off one knowledge file.
+- `remove_at_exit` deletes the program's temporary folders when it ends.
+"""
+
+from __future__ import annotations
+
+import atexit
+import contextlib
+import glob
+import os
+import shutil
+import stat
+import tempfile
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from curiobot.chat.errors import UsageError
+
+if TYPE_CHECKING:
+    from filelock import BaseFileLock
+
+#: What atomic writes name their temp files: ".NAME.<random>.tmp" beside NAME.
+TEMP_SUFFIX = ".tmp"
+
+
+def reason(exc: OSError) -> str:
+    """An OSError as a short phrase: "Permission denied", "No space left on device"."""
+    return exc.strerror or str(exc) or type(exc).__name__
+
+
+def _kind(mode: int) -> str:
+    if stat.S_ISDIR(mode):
+        return "a directory"
+    if stat.S_ISFIFO(mode):
+        return "a FIFO (named pipe)"
+    if stat.S_ISCHR(mode):
+        return "a character device"
+    if stat.S_ISBLK(mode):
+        return "a block device"
+    if stat.S_ISSOCK(mode):
+        return "a socket"
+    return "not a regular file"
+
+
+def read_regular(path: Path, what: str, max_bytes: int) -> bytes:
+    """The bytes of a regular file of at most `max_bytes`.
+
+    FileNotFoundError passes through (a missing file may be fine to the
+    caller); anything else that is wrong is a one-line UsageError. The file is
+    opened with O_NONBLOCK, so that even a FIFO swapped in after a check cannot
+    block, and its type is checked on the open descriptor.
+    """
+    path = Path(path)
+    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
+    try:
+        fd = os.open(path, flags)
+    except FileNotFoundError:
+        raise
+    except IsADirectoryError:
+        raise UsageError(f"{what} {path} is a directory, not a file") from None
+    except OSError as exc:
+        raise UsageError(f"cannot read {what} {path}: {reason(exc)}") from None
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            raise UsageError(f"{what} {path} is {_kind(info.st_mode)}, not a regular file")
+        if info.st_size > max_bytes:
+            raise UsageError(f"{what} {path} is too large ({info.st_size:,} bytes)")
+        chunks: list[bytes] = []
+        size = 0
+        while True:
+            chunk = os.read(fd, 1 << 20)
+            if not chunk:
+                break
+            size += len(chunk)
+            if size > max_bytes:  # it grew while we read
+                raise UsageError(f"{what} {path} is too large (over {max_bytes:,} bytes)")
+            chunks.append(chunk)
+        return b"".join(chunks)
+    except OSError as exc:
+        raise UsageError(f"cannot read {what} {path}: {reason(exc)}") from None
+    finally:
+        os.close(fd)
+
+
+def write_target(path: Path) -> Path:
+    """Where writing `path` really goes: through any symlinks, to the file they name."""
+    return Path(os.path.realpath(path))
+
+
+def temp_pattern(target: Path) -> str:
+    """The glob of the temp files `atomic_write_bytes` leaves if it is killed mid-write."""
+    return os.path.join(
+        glob.escape(str(target.parent)), f".{glob.escape(target.name)}.*{TEMP_SUFFIX}"
+    )
+
+
+def remove_stale_temps(target: Path) -> int:
+    """Delete temp files a killed write left beside `target`; how many.
+
+    Only call this while holding the file's lock: another writer's temp file
+    is not stale.
+    """
+    removed = 0
+    for name in glob.glob(temp_pattern(target)):
+        p = Path(name)
+        if p.is_symlink() or not p.is_file():
+            continue
+        with contextlib.suppress(OSError):
+            p.unlink()
+            removed += 1
+    return removed
+
+
+def atomic_write_bytes(path: Path, data: bytes) -> Path:
+    """Replace the file `path` names with `data`, atomically; returns the file written.
+
+    A symlink is followed, so the link stays and its target is replaced. The
+    temp file lives beside the target because `os.replace` is atomic only
+    within one file system; it is fsynced before the rename, and the folder
+    after it, so that a crash right after a save keeps the save. A new file
+    gets the usual umask permissions (mkstemp's 0600 would surprise a user);
+    an existing file keeps its mode. OSError is raised for the caller to report.
+    """
+    target = write_target(path)
+    fd, tmp_name = tempfile.mkstemp(
+        dir=target.parent, prefix=f".{target.name}.", suffix=TEMP_SUFFIX
+    )
+    tmp = Path(tmp_name)
+    try:
+        with os.fdopen(fd, "wb") as handle:
+            handle.write(data)
+            handle.flush()
+            os.fsync(handle.fileno())
+        try:
+            mode = target.stat().st_mode & 0o777
+        except FileNotFoundError:
+            mode = 0o666 & ~_umask()
+        os.chmod(tmp, mode)
+        os.replace(tmp, target)
+    except BaseException:
+        with contextlib.suppress(OSError):
+            tmp.unlink()
+        raise
+    _fsync_dir(target.parent)
+    return target
+
+
+def _fsync_dir(directory: Path) -> None:
+    with contextlib.suppress(OSError):
+        fd = os.open(directory, os.O_RDONLY)
+        try:
+            os.fsync(fd)
+        finally:
+            os.close(fd)
+
+
+def _umask() -> int:
+    # The only portable way to read the umask is to set it and put it back.
+    mask = os.umask(0o022)
+    os.umask(mask)
+    return mask
+
+
+# --------------------------------------------------------------------------- paths
+
+
+@dataclass(frozen=True, slots=True)
+class FileUse:
+    """A file a command touches: the option that names it, and whether it is written."""
+
+    option: str
+    path: Path
+    written: bool
+
+
+def same_file(a: Path, b: Path) -> bool:
+    """Whether two paths name one file (through symlinks and hard links)."""
+    if os.path.realpath(a) == os.path.realpath(b):
+        return True
+    try:
+        return os.path.samefile(a, b)
+    except OSError:
+        return False
+
+
+def check_distinct(uses: Sequence[FileUse]) -> None:
+    """Refuse, before anything is written, an output that is an input or another output."""
+    for i, first in enumerate(uses):
+        for second in uses[i + 1 :]:
+            if not (first.written or second.written):
+                continue
+            if same_file(first.path, second.path):
+                victim = first if not first.written else second
+                other = second if victim is first else first
+                raise UsageError(
+                    f"{other.option} {other.path} is the same file as {victim.option} "
+                    f"{victim.path}; writing it would destroy that file (nothing was written)"
+                )
+
+
+def check_output_path(path: Path, what: str, *, make_parents: bool = False) -> None:
+    """Fail early, with one line, when `path` could never be written.
+
+    With `make_parents`, a missing folder is fine if it can be made: the
+    nearest folder that exists must be writable and nothing on the way may
+    be a file.
+    """
+    path = Path(path)
+    parent = path.parent
+    if path.is_dir():
+        raise UsageError(f"{what} {path} is a directory")
+    if parent.is_dir():
+        if not os.access(parent, os.W_OK | os.X_OK):
+            raise UsageError(f"cannot write {what} {path}: directory {parent} is not writable")
+        return
+    if not make_parents:
+        raise UsageError(f"cannot write {what} {path}: directory {parent} does not exist")
+    ancestor = parent
+    while not ancestor.exists() and ancestor != ancestor.parent:
+        ancestor = ancestor.parent
+    if not ancestor.is_dir():
+        raise UsageError(f"cannot make the folder for {what} {path}: {ancestor} is not a folder")
+    if not os.access(ancestor, os.W_OK | os.X_OK):
+        raise UsageError(
+            f"cannot make the folder for {what} {path}: directory {ancestor} is not writable"
+        )
+
+
+def make_parent(path: Path, what: str) -> None:
+    """Make the folder `path` goes in; a failure is one line."""
+    try:
+        Path(path).parent.mkdir(parents=True, exist_ok=True)
+    except OSError as exc:
+        raise UsageError(f"cannot make the folder for {what} {path}: {reason(exc)}") from None
+
+
+def probe_directory(directory: Path, what: str) -> None:
+    """Make sure a file can really be created in `directory` (os.access is no proof for root)."""
+    try:
+        fd, name = tempfile.mkstemp(dir=directory, prefix=".curiobot-probe-")
+    except OSError as exc:
+        raise UsageError(f"cannot write in {what} {directory}: {reason(exc)}") from None
+    os.close(fd)
+    with contextlib.suppress(OSError):
+        os.unlink(name)
+
+
+# --------------------------------------------------------------------------- locks
+
+
+def lock_path(target: Path) -> Path:
+    """The lock file of a file: a hidden sibling, ".NAME.lock"."""
+    return target.parent / f".{target.name}.lock"
+
+
+def lock_file(target: Path, what: str, shown: Path | None = None) -> BaseFileLock:
+    """Hold the lock of `target` (no waiting); a file in use is a one-line UsageError.
+
+    The lock file stays after release on purpose: deleting it would let a
+    third process lock a new file while a second still waits on the old one.
+    """
+    from filelock import FileLock, Timeout
+
+    name = shown if shown is not None else target
+    lock = FileLock(str(lock_path(target)), timeout=0)
+    try:
+        lock.acquire()
+    except Timeout:
+        raise UsageError(
+            f"{what} {name} is in use by another curiobot session; "
+            "wait for it to end, or use another file"
+        ) from None
+    except OSError as exc:
+        raise UsageError(f"cannot lock {what} {name}: {reason(exc)}") from None
+    return lock
+
+
+# --------------------------------------------------------------------------- temp folders
+
+_AT_EXIT: list[Path] = []
+
+
+def remove_at_exit(path: Path) -> Path:
+    """Delete the folder `path` when the program ends (it need not exist yet)."""
+    if not _AT_EXIT:
+        atexit.register(remove_temporary)
+    _AT_EXIT.append(Path(path))
+    return Path(path)
+
+
+def remove_temporary() -> None:
+    """Delete every folder handed to `remove_at_exit` so far."""
+    while _AT_EXIT:
+        shutil.rmtree(_AT_EXIT.pop(), ignore_errors=True)
