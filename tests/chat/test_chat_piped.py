@@ -151,7 +151,10 @@ def test_dont_know_and_which_one_are_failed_questions(tmp_path: Path) -> None:
 def test_commands_in_piped_mode(tmp_path: Path) -> None:
     kb = tmp_path / "saved.json"
     stdin = "\n".join(["/help", "/why", "/known", "/scene", "/save " + str(kb), "/bogus", "/quit"])
-    result = run_curiobot(["chat"], tmp_path, chat_env(tmp_path / "state"), stdin.encode())
+    # Pictures in the session's temp folder go with it at exit; --png keeps them.
+    png = tmp_path / "pictures" / "scene.png"
+    args = ["chat", "--png", str(png)]
+    result = run_curiobot(args, tmp_path, chat_env(tmp_path / "state"), stdin.encode())
     assert result.returncode == 0, result.stderr
     out = result.stdout
     assert "/forget LABEL" in out and "/why" in out  # help lists the commands
@@ -161,7 +164,9 @@ def test_commands_in_piped_mode(tmp_path: Path) -> None:
     assert "Unknown command /bogus" in out
     assert "Labeled picture: " in out
     picture = Path(out.split("Labeled picture: ")[1].splitlines()[0])
+    assert picture == png.with_name("scene-known.png")
     assert picture.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert not list(tmp_path.glob("curiobot-*"))  # the temp folder is gone
 
 
 def test_study_mode_hides_scores(tmp_path: Path) -> None:
