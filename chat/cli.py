@@ -64,11 +64,12 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 2
-    from curiobot.chat.interrupts import exit_status
+    from curiobot.chat.interrupts import exit_status, kept_signal_handlers
     from curiobot.chat.sanitize import one_line
 
     try:
-        return int(args.run(args) or 0)
+        with kept_signal_handlers():  # commands change them; a caller in-process keeps its own
+            return int(args.run(args) or 0)
     except known as exc:
         # One line, whatever the message quotes from a file: no newline, no escape code.
         print(f"curiobot: error: {one_line(exc)}", file=sys.stderr)

@@ -48,10 +48,25 @@ def signal_name(exc: BaseException) -> str:
     return "SIGTERM" if isinstance(exc, Terminated) else "SIGINT"
 
 
+@contextlib.contextmanager
+def kept_signal_handlers() -> Iterator[None]:
+    """Put the SIGINT and SIGTERM handlers back as they were when the block ends."""
+    saved = {sig: signal.getsignal(sig) for sig in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield
+    finally:
+        for sig, handler in saved.items():
+            if handler is not None:
+                with contextlib.suppress(ValueError, OSError):  # not the main thread
+                    signal.signal(sig, handler)
+
+
 def worker_signals() -> None:
     """In a batch worker process: ignore SIGINT, die on SIGTERM, and die with the parent."""
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)
+    if hasattr(signal, "pthread_sigmask"):  # forked with them held (see `deferred`)
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, {signal.SIGINT, signal.SIGTERM})
     if sys.platform.startswith("linux"):
         with contextlib.suppress(OSError, AttributeError):
             import ctypes

@@ -345,7 +345,13 @@ def iter_outcomes(
         from curiobot.nlu import load_parser
 
         load_parser()
-    with ctx.Pool(processes=min(jobs, len(tasks)), initializer=_worker_init) as pool:
+    from curiobot.chat.interrupts import deferred
+
+    # Signals are held while the workers are forked, so that none arrives before a
+    # worker has set up its own handling (its initializer unblocks them).
+    with deferred():
+        pool = ctx.Pool(processes=min(jobs, len(tasks)), initializer=_worker_init)
+    with pool:
         yield from pool.imap_unordered(_run_packed, work, chunksize=1)
 
 

@@ -240,6 +240,7 @@ class Zygote:
         )
         self._replies: queue.Queue[str] = queue.Queue()
         threading.Thread(target=self._read, daemon=True).start()
+        self._reply("ready", 180)  # warming up takes seconds, and longer on a busy machine
 
     def _read(self) -> None:
         assert self.proc.stdout is not None

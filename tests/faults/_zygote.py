@@ -7,17 +7,22 @@ exactly as the console script does, with its own stdin, stdout, stderr,
 working folder and environment. The child is the real program, only without
 the import time.
 
-Protocol: one JSON request per line on stdin, {"argv", "cwd", "env", "stdin",
-"stdout", "stderr", "group", "fsize"}; the replies on stdout are
+Protocol: "ready" once warm; then one JSON request per line on stdin,
+{"argv", "cwd", "env", "stdin", "stdout", "stderr", "group", "fsize"}; the
+replies on stdout are
 "started PID" at once and "exited PID STATUS" when the child ends (STATUS is
 the exit code, or -N when signal N killed it). One child at a time.
 """
 
 from __future__ import annotations
 
+import contextlib
 import json
 import os
+import signal
 import sys
+
+HELD = {signal.SIGINT, signal.SIGTERM}
 
 
 def _preload() -> None:
@@ -35,11 +40,15 @@ def _preload() -> None:
 
     for shape in SHAPES:
         canonical_shape_descriptor(shape)
+    import tempfile
+
     stdin = sys.stdin
     try:
         sys.stdin = io.TextIOWrapper(io.BytesIO(b"red circle\n"))
-        with contextlib.redirect_stdout(io.StringIO()):
+        with contextlib.redirect_stdout(io.StringIO()), tempfile.TemporaryDirectory() as out:
             main(["chat", "--objects", "12", "--seed", "5"])
+            main(["batch", "--scenes", "1", "--objects", "5", "--strategies", "proposed,random",
+                  "--out", out, "--quiet"])  # fmt: skip
     finally:
         sys.stdin = stdin
     # The console script installs this first thing; a forked child has it from birth.
@@ -71,6 +80,8 @@ def _child(request: dict) -> None:
             os.close(opened)
         from curiobot.chat.cli import main
 
+        # Held since the fork: a signal now strikes the program, not this set-up.
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, HELD)
         code = main(request["argv"])
     except SystemExit as exc:
         code = exc.code if isinstance(exc.code, int) else 2
@@ -90,6 +101,7 @@ def main() -> None:
     _preload()
     commands = os.fdopen(0, "rb", buffering=0)
     replies = os.fdopen(os.dup(1), "w", buffering=1)
+    replies.write("ready\n")
     while True:
         line = b""
         while not line.endswith(b"\n"):
@@ -98,10 +110,15 @@ def main() -> None:
                 return
             line += chunk
         request = json.loads(line)
+        signal.pthread_sigmask(signal.SIG_BLOCK, HELD)
         pid = os.fork()
         if pid == 0:
             replies.close()
             _child(request)
+        if request.get("group"):
+            with contextlib.suppress(OSError):
+                os.setpgid(pid, pid)  # here too, so the group exists before "started"
+        signal.pthread_sigmask(signal.SIG_UNBLOCK, HELD)
         replies.write(f"started {pid}\n")
         while True:
             try:
