@@ -36,7 +36,8 @@ def _raise_terminated(signum: int, frame: FrameType | None) -> None:
 
 def handle_sigterm() -> None:
     """From now on, SIGTERM raises `Terminated` in the main thread."""
-    signal.signal(signal.SIGTERM, _raise_terminated)
+    with contextlib.suppress(ValueError):  # called off the main thread (an embedding program)
+        signal.signal(signal.SIGTERM, _raise_terminated)
 
 
 def exit_status(exc: BaseException) -> int:

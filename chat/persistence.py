@@ -351,7 +351,8 @@ class KnowledgeSaver(QuietObserver):
         if self.confine is None:
             return Path(argument).expanduser()
         inside = Path(os.path.realpath(self.confine / argument))
-        if inside != self.confine and self.confine in inside.parents:
+        named_outside = argument.startswith("~") or Path(argument).is_absolute()
+        if not named_outside and inside != self.confine and self.confine in inside.parents:
             return inside
         conversation.say("save", ui_text.line("save_confined", path=argument))
         return None

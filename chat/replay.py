@@ -107,7 +107,7 @@ def _knowledge_file(transcript: Transcript, header: dict[str, str], work: Path) 
     path = work / (base if base not in ("", ".", "..") else "knowledge.json")
     if start:
         source = transcript.path.parent / start
-        if not source.is_file():
+        if not source.exists():
             line = transcript.header_lines.get("kb-start", 1)
             raise TranscriptError(f"{transcript.path}:{line}: kb-start file not found: {source}")
         from curiobot.chat.errors import UsageError

@@ -197,17 +197,17 @@ def same_file(a: Path, b: Path) -> bool:
 
 
 def check_distinct(uses: Sequence[FileUse]) -> None:
-    """Refuse, before anything is written, an output that is an input or another output."""
+    """Refuse, before anything is written, an output that is an input or another output.
+
+    `uses` lists inputs first: the message names the later use as the one
+    that would destroy the earlier.
+    """
     for i, first in enumerate(uses):
         for second in uses[i + 1 :]:
-            if not (first.written or second.written):
-                continue
-            if same_file(first.path, second.path):
-                victim = first if not first.written else second
-                other = second if victim is first else first
+            if (first.written or second.written) and same_file(first.path, second.path):
                 raise UsageError(
-                    f"{other.option} {other.path} is the same file as {victim.option} "
-                    f"{victim.path}; writing it would destroy that file (nothing was written)"
+                    f"{second.option} {second.path} is the same file as {first.option} "
+                    f"{first.path}; writing it would destroy that file (nothing was written)"
                 )
 
 

@@ -266,7 +266,6 @@ class Zygote:
         stdout: Path | str,
         stderr: Path | str,
         group: bool = False,
-        fsize: int | None = None,
     ) -> int:
         request = {
             "argv": list(argv),
@@ -276,7 +275,6 @@ class Zygote:
             "stdout": str(stdout),
             "stderr": str(stderr),
             "group": group,
-            "fsize": fsize,
         }
         assert self.proc.stdin is not None
         self.proc.stdin.write(json.dumps(request) + "\n")

@@ -8,7 +8,7 @@ working folder and environment. The child is the real program, only without
 the import time.
 
 Protocol: "ready" once warm; then one JSON request per line on stdin,
-{"argv", "cwd", "env", "stdin", "stdout", "stderr", "group", "fsize"}; the
+{"argv", "cwd", "env", "stdin", "stdout", "stderr", "group"}; the
 replies on stdout are
 "started PID" at once and "exited PID STATUS" when the child ends (STATUS is
 the exit code, or -N when signal N killed it). One child at a time.
@@ -57,15 +57,11 @@ def _preload() -> None:
 
 def _child(request: dict) -> None:
     import atexit
-    import resource
     import tempfile
 
     try:
         if request.get("group"):
             os.setpgid(0, 0)
-        if request.get("fsize"):
-            limit = int(request["fsize"])
-            resource.setrlimit(resource.RLIMIT_FSIZE, (limit, limit))
         os.chdir(request["cwd"])
         os.environ.clear()
         os.environ.update(request["env"])
