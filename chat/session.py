@@ -395,7 +395,7 @@ def load_scene_for_chat(options: ChatOptions) -> LoadedScene:
     the robot sees exactly what it would see in a picture; --image is perceived
     as it is, and has no truth (no --oracle).
     """
-    from curiobot.scenes.model import PerceivedScene, load_scene
+    from curiobot.scenes.model import PerceivedScene
     from curiobot.scenes.perception import perceive, perceive_file
     from curiobot.scenes.render import render
 
@@ -420,7 +420,7 @@ def load_scene_for_chat(options: ChatOptions) -> LoadedScene:
             truth = load_bundled(name)
             source = f"bundled {name}"
         else:
-            truth = load_scene(name)
+            truth = load_scene_file(name)
             source = Path(name).name
             if isinstance(truth, PerceivedScene):
                 raise UsageError(
@@ -430,6 +430,16 @@ def load_scene_for_chat(options: ChatOptions) -> LoadedScene:
     perceived = perceive(image)
     seed = truth.seed if truth.seed is not None else 0
     return LoadedScene(image, perceived, truth, source, seed)
+
+
+def load_scene_file(name: str | Path) -> Scene | PerceivedScene:
+    """`scenes.model.load_scene`, with JSON nested too deeply for the parser as a SceneError."""
+    from curiobot.scenes.model import SceneError, load_scene
+
+    try:
+        return load_scene(name)
+    except RecursionError:
+        raise SceneError(f"scene file {name} is nested too deeply to be a scene") from None
 
 
 def _image_for_display(path: Path) -> np.ndarray:

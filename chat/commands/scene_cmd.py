@@ -118,12 +118,12 @@ def _write(save: Any, path: str) -> None:
 
 
 def _load(name: str) -> Any:
+    from curiobot.chat.session import load_scene_file
     from curiobot.scenes.bundled import BUNDLED, load_bundled
-    from curiobot.scenes.model import load_scene
 
     if name in BUNDLED and not Path(name).exists():
         return load_bundled(name)
-    return load_scene(name)
+    return load_scene_file(name)
 
 
 def describe(scene: Any) -> dict[str, Any]:

@@ -247,3 +247,15 @@ def test_kb_start_of_a_transcript_must_be_a_regular_file(
     assert main(["replay", str(script)]) == 2
     err = capsys.readouterr().err
     assert "kb-start" in err and "character device" in err
+
+
+def test_a_deeply_nested_scene_file_is_a_one_line_error(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    scene = tmp_path / "deep.json"
+    scene.write_text("[" * 100_000 + "]" * 100_000)
+    for argv in (["chat", "--scene", str(scene)], ["scene", "show", str(scene)]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        _one_error_line(err)
+        assert "nested too deeply" in err
