@@ -190,3 +190,19 @@ def test_unusable_output_folders_are_refused_before_any_work(
     err = capsys.readouterr().err
     assert code == 2 and err.count("\n") == 1 and expected in err, err
     assert not any(locked.iterdir()) and a_file.read_text() == "x"
+
+
+def test_workers_die_with_a_parent_killed_outright(tmp_path: Path) -> None:
+    """SIGKILL cannot be handled: the kernel ends the workers (parent-death signal)."""
+    zygote = shared_zygote()
+    out = tmp_path / "killed"
+    argv = ["batch", "--scenes", "6", "--objects", "12", "--strategies", "all", "--jobs", "2",
+            "--out", str(out), "--quiet", "--no-plots"]  # fmt: skip
+    pid = zygote.spawn(argv, tmp_path, spawn_env(tmp_path), stdout=tmp_path / "o",
+                       stderr=tmp_path / "e", group=True)  # fmt: skip
+    assert wait_for(lambda: len(live_group_members(pid)) >= 3, 30)  # parent and two workers
+    os.kill(pid, signal.SIGKILL)
+    assert zygote.wait(pid) == -signal.SIGKILL
+    assert wait_for(lambda: not live_group_members(pid), 3), live_group_members(pid)
+    assert "Traceback" not in (tmp_path / "e").read_text()
+    assert not (out / "results.json").exists()
