@@ -159,6 +159,13 @@ def describe(scene: Any) -> dict[str, Any]:
 def _print_tables(doc: dict[str, Any]) -> None:
     from rich.console import Console
     from rich.table import Table
+    from rich.text import Text
+
+    from curiobot.chat.sanitize import terminal_safe
+
+    def cell(value: object) -> Text:
+        # A scene file's names are shown, never obeyed: no escape codes, no rich markup.
+        return Text(terminal_safe(str(value)))
 
     truth = doc["kind"] == "truth"
     names = {o["id"]: _name(o, truth) for o in doc["objects"]}
@@ -177,11 +184,11 @@ def _print_tables(doc: dict[str, Any]) -> None:
     for o in doc["objects"]:
         table.add_row(
             str(o["id"]),
-            names[o["id"]],
+            cell(names[o["id"]]),
             f"{o['x']:.1f}",
             f"{o['y']:.1f}",
-            o["region_name"],
-            "; ".join(by_subject.get(o["id"], [])) or "-",
+            cell(o["region_name"]),
+            cell("; ".join(by_subject.get(o["id"], [])) or "-"),
         )
     # Piped output gets a wide console, so that a relation list is not wrapped to 80 columns.
     width = None if sys.stdout.isatty() else 160

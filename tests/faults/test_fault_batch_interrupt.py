@@ -93,15 +93,19 @@ def _check_interrupted(out: Path, err: str, sig: int) -> None:
 
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_batch_interrupted_at_random_moments(tmp_path: Path, jobs: int) -> None:
-    out, status, err, span = _run(tmp_path, "full", jobs, None, 0.0, False)
-    assert status == 0, err
-    _check_complete(out)
+    spans = []
+    for name in ("full1", "full2"):  # the faster of two: a busy machine slows one down
+        out, status, err, elapsed = _run(tmp_path, name, jobs, None, 0.0, False)
+        assert status == 0, err
+        _check_complete(out)
+        spans.append(elapsed)
+    span = min(spans)
     rng = random.Random(jobs)
     interrupted = 0
     for n in range(2 * ROUNDS):
         sig = signal.SIGINT if n % 2 == 0 else signal.SIGTERM
         group = sig == signal.SIGINT and n % 4 == 0
-        at = rng.uniform(0.0, span * 1.05)
+        at = rng.uniform(0.0, span * 0.9)
         out, status, err, _ = _run(tmp_path, f"r{n}", jobs, sig, at, group)
         if status == 0:  # the signal came after it had finished
             _check_complete(out)

@@ -259,3 +259,22 @@ def test_a_deeply_nested_scene_file_is_a_one_line_error(
         err = capsys.readouterr().err
         _one_error_line(err)
         assert "nested too deeply" in err
+
+
+def test_scene_show_prints_a_scene_files_names_terminal_safe(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    from curiobot.scenes.bundled import load_bundled
+    from curiobot.scenes.model import save_scene
+
+    path = tmp_path / "scene.json"
+    save_scene(load_bundled("scene12"), path)
+    doc = json.loads(path.read_text())
+    doc["objects"][0]["color"] = FAKE
+    path.write_text(json.dumps(doc))
+    shown = {"table": "\\x1b[41mFAKE", "json": "\\u001b[41mFAKE"}  # visible, as text
+    for form, argv in (("table", ["scene", "show", str(path)]),
+                       ("json", ["scene", "show", str(path), "--json"])):  # fmt: skip
+        assert main(argv) == 0
+        out = capsys.readouterr().out
+        assert ESC not in out and shown[form] in out
