@@ -22,14 +22,18 @@ a better-aligned one. Three lenient readers cover that spread:
   reading, which some people will share because the robot uses it);
 - a **wide-cone** reader: every object within `wide_cone` degrees of the axis
   that is not much farther from the landmark than the target
-  (`distance_ratio` times the target's distance);
+  (`distance_ratio` times the target's distance). When the question says
+  more (a head, a region, another relation), "to the left of X" works as a
+  filter, and the reader takes every object of the cone, however far: people
+  then look for "the red one of those left of X", not for the nearest;
 - a **graded** reader: scores each object by its angular acceptability
   (linear, 1 on the axis, 0 at 90 degrees) times (d_target / d) **
   `graded_distance_power`, and takes every object within `graded_fraction` of
   the best score.
 The target strictly lies within `strict_cone` degrees of the axis and is the
 nearest object of the wide cone. A diagonal ("below and to the right of") is
-read as its quadrant: its axis is the diagonal.
+read as its quadrant: its axis is the diagonal, and the wide-cone reader
+takes every object of the quadrant (grown by a few degrees), however far.
 
 Everything here is a function of centroids, sizes and the canvas only, in
 plain numpy arrays, so that it can be tested on its own.
@@ -63,8 +67,9 @@ DIAGONALS: Mapping[str, tuple[str, str]] = {
 DIRECTIONS: tuple[str, ...] = (*AXES, *DIAGONALS)
 CLOSEST, BETWEEN = "closest to", "between"
 
-#: Readers of the lenient family, in the order their masks are kept.
-READERS: tuple[str, ...] = ("paper", "wide", "graded")
+#: Readers of the lenient family, in the order their masks are kept; "filter" is the
+#: wide-cone reader of a relation that works as a filter (see the module docstring).
+READERS: tuple[str, ...] = ("paper", "wide", "graded", "filter")
 
 
 def direction_vector(name: str) -> tuple[float, float]:
@@ -90,8 +95,8 @@ class Thresholds:
     strict_cone: float = 22.5
     #: Lenient wide-cone reader: objects within this angle of an axis...
     wide_cone: float = 70.0
-    #: ...or of a diagonal (its quadrant, grown by 15 degrees on each side)...
-    wide_cone_diagonal: float = 60.0
+    #: ...or of a diagonal (its quadrant, grown by 5 degrees on each side, at any distance)...
+    wide_cone_diagonal: float = 50.0
     #: ...and no farther than this many times the target's distance.
     distance_ratio: float = 1.75
     #: Lenient graded reader: objects scoring at least this fraction of the best...
@@ -113,7 +118,7 @@ class Thresholds:
     #: ...within this fraction of |AB| of it; leniently, any object that
     #: projects onto the segment within `between_lenient` of |AB|.
     between_offset: float = 0.15
-    between_lenient: float = 0.35
+    between_lenient: float = 0.45
     #: "between" looks for landmark pairs among this many nearest objects.
     between_pool: int = 6
 
@@ -127,19 +132,20 @@ class DirectionReading:
     objects (bool masks over the scene, the landmark never included)."""
 
     target: int
-    masks: tuple[np.ndarray, np.ndarray, np.ndarray]
+    masks: tuple[np.ndarray, ...]
 
 
 @dataclass(frozen=True, slots=True)
 class DirectionTable:
     """`direction_reading` for many landmarks at once: row k is landmark `landmarks[k]`.
 
-    `targets[k]` is the strict target or -1; `masks[r, k]` reader r's objects.
+    `targets[k]` is the strict target or -1; `masks[r, k]` reader r's objects,
+    for the readers of `READERS`.
     """
 
     landmarks: np.ndarray
     targets: np.ndarray
-    masks: np.ndarray  # (3, len(landmarks), m) bool
+    masks: np.ndarray  # (4, len(landmarks), m) bool
 
 
 def direction_table(
@@ -161,7 +167,7 @@ def direction_table(
     rows = np.arange(m) if landmarks is None else np.asarray(landmarks, dtype=np.int64)
     k = len(rows)
     if k == 0 or m < 2:
-        return DirectionTable(rows, np.full(k, -1), np.zeros((3, k, m), dtype=bool))
+        return DirectionTable(rows, np.full(k, -1), np.zeros((4, k, m), dtype=bool))
     ax, ay = direction_vector(relation)
     v = xy[None, :, :] - xy[rows][:, None, :]
     d = np.hypot(v[..., 0], v[..., 1])
@@ -170,7 +176,7 @@ def direction_table(
     safe = np.where(d > 0, d, 1.0)
     theta = np.degrees(np.arccos(np.clip((v[..., 0] * ax + v[..., 1] * ay) / safe, -1.0, 1.0)))
     theta[self_mask] = 180.0
-    cone = th.wide_cone_diagonal if relation in DIAGONALS else th.wide_cone
+    cone = th.wide_cone_diagonal if relation in DIAGONALS else th.wide_cone  # degrees
     wide = (theta <= cone) & ~self_mask
     d_wide = np.where(wide, d, np.inf)
     target = np.argmin(d_wide, axis=1)
@@ -178,7 +184,8 @@ def direction_table(
     d_t = d_wide[lane, target]
     has = np.isfinite(d_t)
     d_t = np.where(has, d_t, 1.0)[:, None]
-    wide_mask = wide & (d <= th.distance_ratio * d_t + 1e-9)
+    diagonal = relation in DIAGONALS
+    wide_mask = wide if diagonal else wide & (d <= th.distance_ratio * d_t + 1e-9)
     accept = np.clip(1.0 - theta / 90.0, 0.0, None)
     score = accept * (d_t / np.where(d > 0, d, np.inf)) ** th.graded_distance_power
     score[self_mask] = 0.0
@@ -192,7 +199,7 @@ def direction_table(
         & graded[lane, target]
     )
     targets = np.where(ok, target, -1)
-    return DirectionTable(rows, targets, np.stack([paper_mask, wide_mask, graded]))
+    return DirectionTable(rows, targets, np.stack([paper_mask, wide_mask, graded, wide]))
 
 
 def direction_reading(
@@ -211,8 +218,7 @@ def direction_reading(
     target = int(table.targets[0])
     if target < 0:
         return None
-    masks = table.masks[:, 0]
-    return DirectionReading(target, (masks[0], masks[1], masks[2]))
+    return DirectionReading(target, tuple(table.masks[:, 0]))
 
 
 def region_readings(

@@ -97,7 +97,7 @@ class _Item:
     objects under each reader, and how it reads in a Context."""
 
     atoms: frozenset[tuple]
-    masks: tuple[int, int, int]
+    masks: tuple[int, int, int, int]  # per reader of geometry.READERS
     landmarks: frozenset[int] = frozenset()
     local: LocalItem | None = None
     parts: tuple[Part, ...] = ()  # a head's labels
@@ -228,7 +228,7 @@ class HumanIndex:
                 if t >= 0:
                     self._link(j, t)
 
-    def _direction_bits(self, rel: str, landmark: int) -> tuple[int, int, int]:
+    def _direction_bits(self, rel: str, landmark: int) -> tuple[int, int, int, int]:
         packed = self._direction_masks[rel][:, landmark]
         return tuple(int.from_bytes(row.tobytes(), "little") for row in packed)  # type: ignore[return-value]
 
@@ -364,11 +364,11 @@ class HumanIndex:
         for sub in subsets:
             fit = self._fit(sub)
             atoms = frozenset(("self", slot) for slot, _ in sub)
-            heads.append(_Item(atoms, (fit, fit, fit), parts=sub))
+            heads.append(_Item(atoms, (fit,) * 4, parts=sub))
         region = None
         if self.use_global and self._cell[t] >= 0:
             cell = self._cell_bits[int(self._cell[t])]
-            region = _Item(frozenset({("region",)}), (cell, cell, cell))
+            region = _Item(frozenset({("region",)}), (cell,) * 4)
         local: list[_Item] = []
         self._between_pairs(t)  # links t with the landmarks it lies between
         for j in sorted(self._pointed_by.get(t, ())):
@@ -390,7 +390,7 @@ class HumanIndex:
                 local.append(
                     _Item(
                         frozenset({("local", CLOSEST, j)}),
-                        (only, only, only),
+                        (only,) * 4,
                         frozenset({j}),
                         LocalItem(CLOSEST, name),
                     )
@@ -402,7 +402,7 @@ class HumanIndex:
             local.append(
                 _Item(
                     frozenset({("local", BETWEEN, a, b)}),
-                    (lenient, lenient, lenient),
+                    (lenient,) * 4,
                     frozenset({a, b}),
                     LocalItem(BETWEEN, na, nb),
                 )
@@ -414,7 +414,7 @@ class HumanIndex:
         parts = self._parts[t] if parts is None else parts
         heads, region, local = self._items(t, parts)
         tbit = 1 << t
-        everything = _Item(frozenset(), (self._all, self._all, self._all))
+        everything = _Item(frozenset(), (self._all,) * 4)
         combos: list[tuple[frozenset, int, _Item, _Item | None, tuple[_Item, ...]]] = []
         for head in [everything, *heads]:
             n_self = len(head.atoms)
@@ -442,7 +442,10 @@ class HumanIndex:
                 continue
             union = 0
             fits_all = True
-            for r in range(3):
+            # One item alone is read as a search ("the nearest to the left of X"); with
+            # more, a relation is a filter, read by the wide-cone reader at any distance.
+            alone = len(head.atoms) + (reg is not None) + len(locs) == 1
+            for r in (0, 1, 2) if alone else (0, 3, 2):
                 s = head.masks[r]
                 if reg is not None:
                     s &= reg.masks[r]

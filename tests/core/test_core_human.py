@@ -42,11 +42,13 @@ def test_direction_target_is_the_nearest_object_of_the_wide_cone_within_the_stri
     xy = _xy((200, 200), (150, 200), (60, 180))
     reading = direction_reading(xy, 0, "left of", _all(3), TH)
     assert reading is not None and reading.target == 1
-    paper, wide, graded = reading.masks
+    paper, wide, graded, filtering = reading.masks
     assert not paper[0] and not wide[0] and not graded[0]  # the landmark is never a match
     # Object 2 is 2.9 x farther: beyond the wide-cone ratio, and scores low for the graded reader.
     assert wide.tolist() == [False, True, False]
     assert graded.tolist() == [False, True, False]
+    # As a filter beside other items, the wide cone takes every object in it, however far.
+    assert filtering.tolist() == [False, True, True]
 
 
 def test_a_competitor_not_much_farther_in_the_wide_cone_fits_leniently() -> None:
@@ -75,9 +77,12 @@ def test_a_diagonal_is_read_as_its_quadrant() -> None:
     xy = _xy((100, 100), (150, 152), (190, 100))
     reading = direction_reading(xy, 0, "below right of", _all(3), TH)
     assert reading is not None and reading.target == 1
-    # Object 2, straight right, is 45 degrees off the diagonal and not much farther:
-    # a wide-cone reader could take it for "below and to the right" too.
+    # Object 2, straight right, is 45 degrees off the diagonal: inside the quadrant,
+    # which a wide-cone reader takes whole, however far.
     assert reading.masks[1].tolist() == [False, True, True]
+    far = _xy((100, 100), (150, 152), (400, 390))
+    reading = direction_reading(far, 0, "below right of", _all(3), TH)
+    assert reading is not None and reading.masks[1].tolist() == [False, True, True]
     # And object 1, nearer and 46 degrees off the right axis, spoils "to the right of".
     assert direction_reading(xy, 0, "right of", _all(3), TH) is None
 
