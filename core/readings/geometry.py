@@ -106,6 +106,10 @@ class Thresholds:
     #: Regions: strict, the centroid is this far inside its cell; lenient, the
     #: cell grown by as much.
     region_margin: float = 0.06
+    #: An order item within a region counts among the objects of the cell grown
+    #: by this much: when people count "the second ... in the bottom left corner",
+    #: their corner reaches further than the cell (seen in people's answers).
+    region_scope_margin: float = 0.12
     #: Extremes and ordinals: the target leads the next object by this much
     #: along the axis (and each earlier rank leads the next, for ordinals).
     order_margin: float = 0.06
@@ -239,13 +243,20 @@ def region_readings(
     ok_x = ((fx >= mx) | (col == 0)) & ((width / 3 - fx >= mx) | (col == 2))
     ok_y = ((fy >= my) | (row == 0)) & ((height / 3 - fy >= my) | (row == 2))
     strict = np.where(ok_x & ok_y, row * 3 + col, -1)
-    lenient = np.zeros((9, len(xy)), dtype=bool)
+    return strict, grown_cells(xy, width, height, th.region_margin)
+
+
+def grown_cells(xy: np.ndarray, width: int, height: int, margin: float) -> np.ndarray:
+    """(9, m) bool: the objects in each cell grown by `margin` of the canvas side."""
+    mx, my = margin * width, margin * height
+    x, y = xy[:, 0], xy[:, 1]
+    out = np.zeros((9, len(xy)), dtype=bool)
     for r in range(3):
         for c in range(3):
             x0, x1 = c * width / 3 - mx, (c + 1) * width / 3 + mx
             y0, y1 = r * height / 3 - my, (r + 1) * height / 3 + my
-            lenient[r * 3 + c] = (x >= x0) & (x < x1) & (y >= y0) & (y < y1)
-    return strict, lenient
+            out[r * 3 + c] = (x >= x0) & (x < x1) & (y >= y0) & (y < y1)
+    return out
 
 
 #: Coordinate that grows towards each order direction's far end (rank 1 is smallest).

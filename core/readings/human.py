@@ -71,6 +71,7 @@ from curiobot.core.readings.geometry import (
     Thresholds,
     between_masks,
     direction_table,
+    grown_cells,
     order_ranks,
     proximity_targets,
     region_readings,
@@ -141,6 +142,8 @@ class HumanIndex:
         strict, lenient = region_readings(self._xy, self._width, self._height, thresholds)
         self._cell = strict
         self._cell_bits = [_bits(row) for row in lenient]
+        scopes = grown_cells(self._xy, self._width, self._height, thresholds.region_scope_margin)
+        self._scope_bits = [_bits(row) for row in scopes]
         self._all = (1 << self.m) - 1
         self._noun_slots = frozenset([i for i, f in enumerate(kb.features) if f.is_noun] + [self.n])
         self._on = {
@@ -503,14 +506,15 @@ class HumanIndex:
         return rows
 
     def _ranks(self, sub: tuple[Part, ...], cell: int) -> dict[str, dict[int, int]]:
-        """Clear ranks from each direction among the objects fitting `sub` (in `cell`'s
-        lenient area when given, counting before the target only objects strictly in it)."""
+        """Clear ranks from each direction among the objects fitting `sub` (in the widest
+        area a reader takes for `cell` when given, counting before the target only
+        objects strictly in the cell)."""
         key = (sub, cell)
         ranks = self._order_cache.get(key)
         if ranks is None:
             scope = self._fit(sub) if sub else self._all
             if cell >= 0:
-                scope &= self._cell_bits[cell]
+                scope &= self._scope_bits[cell]
             members = np.array([j for j in range(self.m) if scope >> j & 1], dtype=np.int64)
             counted = self._cell == cell if cell >= 0 else None
             ranks = {

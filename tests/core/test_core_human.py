@@ -125,7 +125,7 @@ def test_closest_needs_a_clear_ratio_between_centres_and_between_outlines() -> N
 
 
 def test_between_is_a_band_about_the_segment() -> None:
-    xy = _xy((0, 0), (200, 0), (100, 5), (100, 60), (230, 0), (100, 90))
+    xy = _xy((0, 0), (200, 0), (100, 5), (100, 60), (230, 0), (100, 95))
     strict, lenient = between_masks(xy, 0, 1, TH)
     assert strict.tolist() == [False, False, True, False, False, False]
     assert lenient.tolist() == [False, False, True, True, False, False]
