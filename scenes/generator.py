@@ -23,7 +23,13 @@ import math
 
 import numpy as np
 
-from curiobot.scenes.model import Scene, SceneError, SceneObject
+from curiobot.scenes.model import (
+    MAX_CANVAS_PIXELS,
+    MAX_CANVAS_SIDE,
+    Scene,
+    SceneError,
+    SceneObject,
+)
 from curiobot.scenes.palette import palette as palette_colors
 from curiobot.scenes.relations import CONE_DEGREES, NEIGHBOR_EDGE_FACTOR, delaunay_edges
 from curiobot.scenes.shapes import SHAPES, outline
@@ -105,6 +111,11 @@ def generate(
     w, h = (width, height) if width is not None and height is not None else canvas_for(m)
     if w <= 0 or h <= 0:
         raise SceneError(f"the canvas size must be positive, got {w}x{h}")
+    if max(w, h) > MAX_CANVAS_SIDE or w * h > MAX_CANVAS_PIXELS:
+        raise SceneError(
+            f"the canvas {w}x{h} is too large (at most {MAX_CANVAS_PIXELS:,} pixels, "
+            f"{MAX_CANVAS_SIDE} a side)"
+        )
     colors = palette_colors(palette)
     lo, hi = scale_range(m, w, h)
     if hi < SCALE_FLOOR:

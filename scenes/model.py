@@ -9,12 +9,25 @@ from __future__ import annotations
 
 import json
 import math
+import os
+import stat
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 SCENE_FILE_VERSION = 1
+
+#: The largest truth-scene canvas: it is rendered and perceived at full size
+#: (the 1,000-object generator canvas is about 3700 x 2770).
+MAX_CANVAS_PIXELS = 4096 * 3072
+#: The largest side of any scene, truth or perceived.
+MAX_CANVAS_SIDE = 16384
+#: The largest picture perception decodes (a decompression-bomb guard); it is
+#: also the largest perceived scene's canvas.
+MAX_IMAGE_PIXELS = 64_000_000
+#: Scene files larger than this are refused unread (1,000 objects take about 0.5 MB).
+MAX_SCENE_BYTES = 32 * 1024 * 1024
 
 
 class SceneError(ValueError):
@@ -45,6 +58,11 @@ class Scene:
 
     def __post_init__(self) -> None:
         _check_top(self.width, self.height, [o.id for o in self.objects])
+        if self.width * self.height > MAX_CANVAS_PIXELS:
+            raise SceneError(
+                f"the canvas {self.width}x{self.height} is too large "
+                f"(at most {MAX_CANVAS_PIXELS:,} pixels)"
+            )
 
     def object(self, object_id: int) -> SceneObject:
         for obj in self.objects:
@@ -83,7 +101,8 @@ class PerceivedObject:
     `color_value` is the object's color in CIELAB (L in 0..100, a and b in
     -128..127); `shape_descriptor` is the vector perception classifies shapes by.
     Objects with equal `color_instance` share a color feature instance; likewise
-    for `shape_instance`.
+    for `shape_instance`. `uncertain` marks a blob that may be several touching
+    shapes of one color, kept as one object because no neck was clear enough.
     """
 
     id: int
@@ -94,44 +113,67 @@ class PerceivedObject:
     color_instance: int
     shape_instance: int
     area: float = 0.0
+    uncertain: bool = False
 
 
 @dataclass(frozen=True, slots=True)
 class PerceivedScene:
-    """What perception made of an image: positions, measured values, instances."""
+    """What perception made of an image: positions, measured values, instances.
+
+    `notes` says what a reader of the scene should know about how it was
+    perceived (a picture processed at reduced resolution, a blob kept as one
+    object although it may be several shapes).
+    """
 
     width: int
     height: int
     objects: tuple[PerceivedObject, ...]
+    notes: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         _check_top(self.width, self.height, [o.id for o in self.objects])
+        if self.width * self.height > MAX_IMAGE_PIXELS:
+            raise SceneError(
+                f"the canvas {self.width}x{self.height} is too large "
+                f"(at most {MAX_IMAGE_PIXELS:,} pixels)"
+            )
 
     def to_json(self) -> dict[str, Any]:
-        return {
+        doc: dict[str, Any] = {
             "version": SCENE_FILE_VERSION,
             "kind": "perceived",
             "width": self.width,
             "height": self.height,
-            "objects": [
-                {
-                    "id": o.id,
-                    "x": round(o.x, 3),
-                    "y": round(o.y, 3),
-                    "color_value": [round(v, 3) for v in o.color_value],
-                    "shape_descriptor": [round(v, 5) for v in o.shape_descriptor],
-                    "color_instance": o.color_instance,
-                    "shape_instance": o.shape_instance,
-                    "area": round(o.area, 1),
-                }
-                for o in self.objects
-            ],
         }
+        if self.notes:
+            doc["notes"] = list(self.notes)
+        doc["objects"] = [_perceived_object_json(o) for o in self.objects]
+        return doc
+
+
+def _perceived_object_json(o: PerceivedObject) -> dict[str, Any]:
+    item: dict[str, Any] = {
+        "id": o.id,
+        "x": round(o.x, 3),
+        "y": round(o.y, 3),
+        "color_value": [round(v, 3) for v in o.color_value],
+        "shape_descriptor": [round(v, 5) for v in o.shape_descriptor],
+        "color_instance": o.color_instance,
+        "shape_instance": o.shape_instance,
+        "area": round(o.area, 1),
+    }
+    if o.uncertain:
+        item["uncertain"] = True
+    return item
 
 
 def _check_top(width: int, height: int, ids: Sequence[int]) -> None:
     if width <= 0 or height <= 0:
         raise SceneError(f"scene size must be positive, got {width}x{height}")
+    if max(width, height) > MAX_CANVAS_SIDE:
+        raise SceneError(
+            f"the canvas {width}x{height} is too large (at most {MAX_CANVAS_SIDE} pixels a side)"
+        )
     if len(set(ids)) != len(ids):
         raise SceneError("scene object ids must be unique")
 
@@ -142,19 +184,57 @@ def save_scene(scene: Scene | PerceivedScene, path: str | Path) -> None:
     Path(path).write_text(text, encoding="utf-8")
 
 
+def read_regular_file(path: str | Path, limit: int, what: str) -> bytes:
+    """The bytes of a regular file of at most `limit` bytes, or a one-line SceneError.
+
+    The file is opened without blocking and checked with fstat before it is
+    read, so that a FIFO, a device such as /dev/zero or a directory is refused
+    at once rather than hanging or filling memory.
+    """
+    p = Path(path)
+    try:
+        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+    except FileNotFoundError:
+        raise SceneError(f"{what} not found: {p}") from None
+    except OSError as exc:
+        raise SceneError(f"cannot read {what} {p}: {exc.strerror or exc}") from None
+    try:
+        info = os.fstat(fd)
+        if not stat.S_ISREG(info.st_mode):
+            raise SceneError(f"{p} is not a regular file")
+        if info.st_size > limit:
+            raise SceneError(f"{p} is too large ({info.st_size:,} bytes; the limit is {limit:,})")
+        chunks = []
+        size = 0
+        while size <= limit:
+            chunk = os.read(fd, min(1 << 20, limit + 1 - size))
+            if not chunk:
+                break
+            chunks.append(chunk)
+            size += len(chunk)
+        if size > limit:
+            raise SceneError(f"{p} is too large (more than {limit:,} bytes)")
+        return b"".join(chunks)
+    except OSError as exc:
+        raise SceneError(f"cannot read {what} {p}: {exc.strerror or exc}") from None
+    finally:
+        os.close(fd)
+
+
 def load_scene(path: str | Path) -> Scene | PerceivedScene:
     """Read and validate a truth or perceived scene file."""
     p = Path(path)
+    data = read_regular_file(p, MAX_SCENE_BYTES, "scene file")
     try:
-        raw = p.read_text(encoding="utf-8")
-    except FileNotFoundError:
-        raise SceneError(f"scene file not found: {p}") from None
-    except (OSError, UnicodeDecodeError) as exc:
+        raw = data.decode("utf-8")
+    except UnicodeDecodeError as exc:
         raise SceneError(f"cannot read scene file {p}: {exc}") from None
     try:
         doc = json.loads(raw)
     except json.JSONDecodeError as exc:
         raise SceneError(f"{p} is not valid JSON (line {exc.lineno}: {exc.msg})") from None
+    except RecursionError:
+        raise SceneError(f"{p} is not a scene file (its JSON is nested too deeply)") from None
     try:
         return scene_from_json(doc)
     except SceneError as exc:
@@ -182,7 +262,10 @@ def scene_from_json(doc: Any) -> Scene | PerceivedScene:
     if kind == "truth":
         return _truth_from_json(width, height, objects, doc.get("seed"))
     if kind == "perceived":
-        return _perceived_from_json(width, height, objects)
+        notes = doc.get("notes", [])
+        if not isinstance(notes, list) or not all(isinstance(n, str) for n in notes):
+            raise SceneError("scene field 'notes' must be a list of strings")
+        return _perceived_from_json(width, height, objects, tuple(notes))
     raise SceneError(f"unknown scene kind {kind!r} (expected 'truth' or 'perceived')")
 
 
@@ -223,7 +306,9 @@ def _truth_from_json(width: int, height: int, objects: list[Any], seed: Any) -> 
     return scene
 
 
-def _perceived_from_json(width: int, height: int, objects: list[Any]) -> PerceivedScene:
+def _perceived_from_json(
+    width: int, height: int, objects: list[Any], notes: tuple[str, ...] = ()
+) -> PerceivedScene:
     parsed = []
     for i, o in enumerate(objects):
         where = f"object {i}"
@@ -245,9 +330,10 @@ def _perceived_from_json(width: int, height: int, objects: list[Any]) -> Perceiv
                 color_instance=_field(o, "color_instance", int, where),
                 shape_instance=_field(o, "shape_instance", int, where),
                 area=float(o.get("area", 0.0)) if _is_number(o.get("area", 0.0)) else 0.0,
+                uncertain=o.get("uncertain") is True,
             )
         )
-    return PerceivedScene(width, height, tuple(parsed))
+    return PerceivedScene(width, height, tuple(parsed), notes)
 
 
 def _is_number(v: Any) -> bool:

@@ -1,47 +1,28 @@
 """Perception: from pixels to objects with centroids, color values, shape descriptors and instances.
 
-Pipeline (no ground truth anywhere):
+Pipeline (no ground truth anywhere; docs/perception.md explains each rule and
+its numbers):
 
-1. Foreground: pixels darker than the white background by more than
-   FOREGROUND_THRESHOLD in some channel; 8-connected components are objects
-   (specks under MIN_PIXELS are noise).
-2. Color: the per-channel median of the component's eroded interior (anti-aliased
-   edge pixels are blends with white and would pull it), converted to CIELAB.
-3. Coverage: each pixel's darkness relative to the object's own color gives the
-   fraction of the pixel the shape covers. The centroid and the second moments
-   are coverage-weighted moments, which puts centroids within about 0.1 px of
-   the true area centroid.
-4. Outline: the coverage is upsampled 4x (bilinear) and traced at one half, a
-   sub-pixel contour that keeps the geometric features tight even for small
-   shapes.
-5. Shape descriptor (SHAPE_FEATURES, all invariant to rotation, scale and
-   position). Which features separate which of the 15 classes (typical values):
-   - `elongation` (minor/major axis of the coverage moments) splits the classes
-     into arrow (0.32), parallelogram (0.45), oval and rectangle (0.50), moon
-     (0.56), trapezoid (0.62), heart (0.78), and the eight isotropic ones (1).
-   - `solidity` (area / convex hull area) and `defect` (deepest convexity
-     defect / sqrt(hull area)) set star (0.59, 0.22) and cross (0.72, 0.25)
-     apart from the convex isotropic classes, and back up moon, heart, arrow.
-   - `box_fill` (area / minimum-area rectangle) tells rectangle (0.97) from
-     oval (0.78), and square (0.98) from the other isotropic classes.
-   - `disc_fill` (area / minimum enclosing circle) orders the regular shapes:
-     triangle 0.43, square 0.65, pentagon 0.77, hexagon 0.84, octagon 0.91,
-     circle 0.98.
-   - `roundness` (nearest / farthest hull point from the centroid) and the
-     `harmonic5/6/8` amplitudes of the hull's radius-against-angle profile are
-     the second, independent test for the close regular pairs: a regular n-gon
-     has energy only at multiples of n, so pentagon (h5 0.08), hexagon (h6
-     0.055) and octagon (h8 0.03) differ from each other and from the circle
-     (all near 0) even where disc_fill is within a few hundredths.
-   - `fill` (coverage / area inside the outer outline) is about 1 for every
-     filled class and lower for shapes with holes (open-vocabulary rings).
-   `cv2.matchShapes`/Hu moments are not used: they confused trapezoids and
-   hearts with crosses in an earlier test. The vertex count of a polygon
-   approximation is not used either: it is discrete, and round shapes (circle,
-   oval, heart) get counts that vary with scale, which would split an instance.
-6. Instances: objects whose colors pass `same_color` share a color instance,
-   and likewise `same_shape` for shapes (connected components of the "same"
-   graph, so the grouping does not depend on object order).
+1. Background (`scenes.background`): the paper's color and a smooth
+   illumination field are estimated from the picture, with its noise level.
+   Pictures that have no plain background, or are mostly noise, are refused.
+2. Foreground: each pixel's contrast is its largest channel difference from
+   the background there. Pixels above SEED_LEVELS (raised with the noise, on
+   a lightly smoothed picture when it is noisy) seed 8-connected components.
+3. Each component's interior colors are examined: shapes of different colors
+   that touch are separated by a color watershed. Each color part gets its
+   coverage (contrast relative to its own color's contrast), its pieces at
+   half coverage (shapes of one color a pixel apart), and each piece is split
+   where a distance-transform watershed finds a neck (same-color shapes that
+   touch). A neck that is only nearly deep enough keeps one object, marked
+   `uncertain`.
+4. Color: the per-channel median of the part's interior, normalised to the
+   paper's reference lighting, in CIELAB. Centroid and moments: coverage
+   weighted. Shape: the descriptor of `scenes.descriptor`.
+5. Instances: colors within COLOR_TOLERANCE share a color instance; shapes
+   share a shape instance when `scenes.categories` puts them in the same
+   category (a rectangle of any proportions is a rectangle), and shapes of no
+   category when their legacy features agree within SHAPE_TOLERANCES.
 
 Objects are numbered 0..m-1 in reading order of their centroids: by y (top to
 bottom), then by x. Instances are numbered in order of first appearance in that
@@ -50,7 +31,9 @@ object order.
 
 from __future__ import annotations
 
+import io
 import math
+import warnings
 from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
@@ -58,38 +41,103 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from curiobot.scenes.model import PerceivedObject, PerceivedScene, Scene, SceneError
+from curiobot.scenes import background as bgmod
+from curiobot.scenes.categories import category
+from curiobot.scenes.descriptor import (
+    LEGACY_FEATURES,
+    OUTLINE_UPSAMPLE,
+    SHAPE_FEATURES,
+    Outline,
+    describe,
+    trace,
+)
+from curiobot.scenes.model import (
+    MAX_IMAGE_PIXELS,
+    PerceivedObject,
+    PerceivedScene,
+    Scene,
+    SceneError,
+    read_regular_file,
+)
 from curiobot.scenes.palette import bgr_to_lab, color_bgr, delta_e
 from curiobot.scenes.shapes import SHAPES, outline
 
-#: A channel at least this much below 255 makes a pixel foreground.
-FOREGROUND_THRESHOLD = 40
+__all__ = [
+    "COLOR_TOLERANCE",
+    "SHAPE_FEATURES",
+    "SHAPE_TOLERANCES",
+    "canonical_color_value",
+    "canonical_shape_descriptor",
+    "match_truth",
+    "perceive",
+    "perceive_file",
+    "same_color",
+    "same_shape",
+]
+
+#: A pixel whose contrast to the background exceeds this seeds an object (levels).
+SEED_LEVELS = 10.0
+#: ...or this many noise sigmas of the (smoothed) picture, whichever is more.
+SEED_SIGMAS = 5.0
+#: An object's color must differ from the paper by this much (largest channel).
+MIN_CONTRAST = 12.0
+#: Pictures noisier than this (sigma, levels) are smoothed before finding objects...
+SMOOTH_NOISE = 2.0
+#: ...and pictures noisier than this are not flat shapes on plain paper.
+MAX_NOISE = 24.0
+#: Pixels this far above the paper are strong edges, around which JPEG rings...
+STRONG_LEVELS = 100
+#: ...from this many px outside them to this many (its 8 x 8 blocks)...
+RINGING_FROM = 3
+RINGING_REACH = 7
+#: ...and a faint blob there whose median contrast is at most this many times the
+#: ringing level is ringing.
+RINGING_MARGIN = 1.3
+#: The ringing level is this percentile of the contrast there.
+RINGING_PERCENTILE = 99.5
+#: Fewer background blocks than this fraction: no plain background.
+MIN_BACKGROUND = 0.25
 #: Components with fewer pixels are specks, not objects.
 MIN_PIXELS = 20
-#: Upsampling factor of the coverage before tracing the sub-pixel outline.
-OUTLINE_UPSAMPLE = 4
+#: Visible specks (contrast >= 2 * MIN_CONTRAST) beyond this many, and more than
+#: there are objects, make a picture "specks", not shapes.
+MAX_SPECKS = 100
+#: More objects than this: not a picture of shapes a person could talk about.
+MAX_OBJECTS = 1000
+#: Larger pictures are perceived at a resolution reduced to this many pixels.
+PROCESS_MAX_PIXELS = 4096 * 3072
+#: Image files larger than this many bytes are refused before decoding.
+MAX_IMAGE_BYTES = 256 * 1024 * 1024
+#: The smallest picture side: a shape needs a few pixels and paper around it.
+MIN_IMAGE_SIDE = 8
 
-#: Names of the shape descriptor's entries, in order.
-SHAPE_FEATURES: tuple[str, ...] = (
-    "elongation",
-    "solidity",
-    "defect",
-    "box_fill",
-    "disc_fill",
-    "roundness",
-    "harmonic5",
-    "harmonic6",
-    "harmonic8",
-    "fill",
-)
-#: Harmonics of the hull's radius profile in the descriptor: 5 (pentagon, star), 6
-#: (hexagon, triangle) and 8 (octagon, square, cross; a circle has none).
-HARMONICS: tuple[int, ...] = (5, 6, 8)
-#: Two descriptors describe the same shape when every feature differs by at most
-#: its tolerance. Measured over the 15 classes at scales 14..44 px and all
-#: rotations (tests/scenes/test_perception.py), each tolerance is above the
-#: largest spread within a class and below the gap that separates every pair of
-#: classes in at least one feature.
+#: Outlines with fewer partly covered pixels than this share of their length
+#: are aliased (drawn without anti-aliasing) and are smoothed before tracing...
+ALIASED_SHARE = 0.3
+#: ...by a Gaussian of this sigma (px).
+UNALIAS_SIGMA = 0.6
+#: Two same-color parts of a blob are separate shapes when the neck between
+#: them is narrower than this fraction of the smaller part's inscribed width...
+NECK_SPLIT = 0.5
+#: ...and the split is called uncertain (one object kept, marked) below this.
+NECK_UNCERTAIN = 0.62
+#: Colors a person tells apart inside one blob are at least this far apart (CIE76).
+DISTINCT_COLORS = 15.0
+#: A color part must hold at least this fraction of a blob's interior.
+COLOR_PART_SHARE = 0.12
+#: The interior of a flat shape is within this many levels of its median
+#: (largest channel), or this many noise sigmas.
+FLAT_LEVELS = 14.0
+FLAT_SIGMAS = 4.0
+#: A component is textured (not a flat shape) when the interior's median
+#: deviation from its colors exceeds this (largest channel, levels).
+TEXTURE_LEVELS = 10.0
+
+#: Two descriptors of shapes without a category describe the same shape when
+#: every legacy feature differs by at most its tolerance. Measured over the 15
+#: classes at scales 14..44 px and all rotations (tests/scenes/test_scene_perception.py),
+#: each tolerance is above the largest spread within a class and below the gap
+#: that separates every pair of classes in at least one feature.
 SHAPE_TOLERANCES: tuple[float, ...] = (
     0.03,
     0.06,
@@ -111,12 +159,16 @@ CANONICAL_SCALE = 28.0
 
 
 def perceive_file(path: str | Path) -> PerceivedScene:
-    """Read an image file and perceive it (SceneError if it is not a readable image)."""
+    """Read an image file and perceive it (SceneError if it is not a readable image).
+
+    The file must be a regular file of at most MAX_IMAGE_BYTES whose header
+    gives at most MAX_IMAGE_PIXELS pixels: a compressed "bomb" is refused before
+    it is decoded.
+    """
     p = Path(path)
-    if not p.is_file():
-        raise SceneError(f"image file not found: {p}")
-    data = np.fromfile(str(p), dtype=np.uint8)
-    image = cv2.imdecode(data, cv2.IMREAD_UNCHANGED) if data.size else None
+    data = read_regular_file(p, MAX_IMAGE_BYTES, "image file")
+    _check_header(p, data)
+    image = cv2.imdecode(np.frombuffer(data, dtype=np.uint8), cv2.IMREAD_UNCHANGED)
     if image is None:
         raise SceneError(f"{p} is not an image OpenCV can read")
     try:
@@ -125,27 +177,69 @@ def perceive_file(path: str | Path) -> PerceivedScene:
         raise SceneError(f"{p}: {exc}") from None
 
 
+def _check_header(path: Path, data: bytes) -> None:
+    """Refuse files whose header promises more than MAX_IMAGE_PIXELS, before decoding."""
+    from PIL import Image, UnidentifiedImageError
+
+    if not data:
+        raise SceneError(f"{path} is not an image OpenCV can read (the file is empty)")
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # Pillow's own bomb warning: we decide below
+            with Image.open(io.BytesIO(data)) as im:
+                w, h = im.size
+    except Image.DecompressionBombError:
+        w, h = MAX_IMAGE_PIXELS + 1, 1
+    except (UnidentifiedImageError, OSError, ValueError, SyntaxError):
+        raise SceneError(f"{path} is not an image OpenCV can read") from None
+    if w * h > MAX_IMAGE_PIXELS:
+        raise SceneError(
+            f"{path} is too large to perceive ({w}x{h} pixels; the limit is "
+            f"{MAX_IMAGE_PIXELS:,} pixels)"
+        )
+
+
 def perceive(image: np.ndarray) -> PerceivedScene:
-    """Find the objects of an image of flat-colored shapes on white (see the module docstring)."""
+    """Find the objects of a picture of flat-colored shapes (see the module docstring)."""
     bgr = _as_bgr(image)
     h, w = bgr.shape[:2]
-    b, g, r = cv2.split(bgr)
-    dark = cv2.subtract(255, cv2.min(cv2.min(b, g), r))  # numpy's min(axis=2) is 8x slower
-    _, mask = cv2.threshold(dark, FOREGROUND_THRESHOLD, 1, cv2.THRESH_BINARY)
-    n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
-    measured: list[_Measured] = []
-    for k in range(1, n):
-        if stats[k, cv2.CC_STAT_AREA] < MIN_PIXELS:
-            continue
-        measured.append(_measure(bgr, dark, labels, k, stats[k]))
-    if not measured:
-        raise SceneError("the image has no objects (it is empty or all white)")
-    measured.sort(key=lambda t: (t.y, t.x))  # reading order
+    if min(h, w) < MIN_IMAGE_SIDE:
+        raise SceneError(
+            f"the image is {w}x{h} pixels, too small to hold shapes "
+            f"(at least {MIN_IMAGE_SIDE} pixels each way)"
+        )
+    if h * w > MAX_IMAGE_PIXELS:
+        raise SceneError(f"the image has {w}x{h} pixels; the limit is {MAX_IMAGE_PIXELS:,}")
+    notes: list[str] = []
+    k = 1.0
+    work = bgr
+    if h * w > PROCESS_MAX_PIXELS:
+        k = math.sqrt(PROCESS_MAX_PIXELS / (h * w))
+        size = (max(1, int(w * k)), max(1, int(h * k)))
+        work = cv2.resize(bgr, size, interpolation=cv2.INTER_AREA)
+        k = size[0] / w
+        notes.append(f"perceived at {size[0]}x{size[1]}, reduced from {w}x{h}")
+    found = _Perceiver(work).run()
+    notes += found.notes
+    found_objects = found.objects
+    if k != 1.0:
+        found_objects = [
+            _Measured(
+                (t.x + 0.5) / k - 0.5,
+                (t.y + 0.5) / k - 0.5,
+                t.bgr,
+                t.descriptor,
+                t.area / (k * k),
+                t.uncertain,
+            )
+            for t in found_objects
+        ]
+    measured = sorted(found_objects, key=lambda t: (t.y, t.x))  # reading order
     labs = bgr_to_lab(np.array([t.bgr for t in measured]))  # one conversion for all objects
     colors = [(float(v[0]), float(v[1]), float(v[2])) for v in labs]
     descs = [t.descriptor for t in measured]
-    color_inst = _group(colors, "color")
-    shape_inst = _group(descs, "shape")
+    color_inst = _group_colors(colors)
+    shape_inst = _group_shapes(descs)
     objects = tuple(
         PerceivedObject(
             id=i,
@@ -156,10 +250,14 @@ def perceive(image: np.ndarray) -> PerceivedScene:
             color_instance=color_inst[i],
             shape_instance=shape_inst[i],
             area=t.area,
+            uncertain=t.uncertain,
         )
         for i, t in enumerate(measured)
     )
-    return PerceivedScene(w, h, objects)
+    for o in objects:
+        if o.uncertain:
+            notes.append(f"object {o.id} may be several touching shapes; kept as one")
+    return PerceivedScene(w, h, objects, tuple(notes))
 
 
 def _as_bgr(image: np.ndarray) -> np.ndarray:
@@ -173,12 +271,12 @@ def _as_bgr(image: np.ndarray) -> np.ndarray:
     if img.ndim == 2:
         return cv2.cvtColor(img, cv2.COLOR_GRAY2BGR)
     if img.ndim == 3 and img.shape[2] == 4:
-        # Transparent pixels count as the white background.
+        # Transparent pixels count as white paper.
         alpha = img[:, :, 3:4].astype(np.float32) / 255.0
         rgb = img[:, :, :3].astype(np.float32)
         return np.rint(rgb * alpha + 255.0 * (1 - alpha)).astype(np.uint8)
     if img.ndim == 3 and img.shape[2] == 3:
-        return img
+        return np.ascontiguousarray(img)
     raise SceneError(f"unsupported image shape {img.shape}")
 
 
@@ -187,176 +285,447 @@ _KERNEL = np.ones((3, 3), dtype=np.uint8)
 
 @dataclass(frozen=True, slots=True)
 class _Measured:
-    """One component's measurements, before objects are ordered and grouped."""
+    """One object's measurements, before objects are ordered and grouped."""
 
     x: float
     y: float
     bgr: tuple[float, float, float]
     descriptor: tuple[float, ...]
     area: float
+    uncertain: bool = False
 
 
-def _measure(
-    bgr: np.ndarray, dark: np.ndarray, labels: np.ndarray, k: int, stat: np.ndarray
-) -> _Measured:
-    """Centroid, median BGR color, descriptor and area of component k."""
-    h, w = dark.shape
-    x0 = max(int(stat[cv2.CC_STAT_LEFT]) - 2, 0)
-    y0 = max(int(stat[cv2.CC_STAT_TOP]) - 2, 0)
-    x1 = min(int(stat[cv2.CC_STAT_LEFT] + stat[cv2.CC_STAT_WIDTH]) + 2, w)
-    y1 = min(int(stat[cv2.CC_STAT_TOP] + stat[cv2.CC_STAT_HEIGHT]) + 2, h)
-    lab_roi = labels[y0:y1, x0:x1]
-    own = (lab_roi == k).astype(np.uint8)
-    pix = bgr[y0:y1, x0:x1]
-
-    interior = cv2.erode(own, _KERNEL, iterations=2)
-    if not interior.any():
-        interior = cv2.erode(own, _KERNEL, iterations=1)
-    if interior.any():
-        samples = pix[interior.astype(bool)]
-    else:  # a sliver: its darkest pixels are the least blended with white
-        d = dark[y0:y1, x0:x1][own.astype(bool)]
-        samples = pix[own.astype(bool)][d >= np.percentile(d, 75)]
-    color = np.median(samples, axis=0)
-
-    # Coverage: own pixels plus the faint rim just below the threshold, never a
-    # pixel of another object.
-    depth = max(255.0 - float(color.min()), 1.0)
-    region = cv2.dilate(own, _KERNEL) & ((lab_roi == 0) | (lab_roi == k)).astype(np.uint8)
-    alpha = np.clip(dark[y0:y1, x0:x1].astype(np.float32) / depth, 0.0, 1.0) * region
-    m = cv2.moments(alpha)
-    area = m["m00"]
-    cx, cy = m["m10"] / area, m["m01"] / area
-    desc = _descriptor(alpha, m, cx, cy)
-    bgr_median = (float(color[0]), float(color[1]), float(color[2]))
-    return _Measured(cx + x0, cy + y0, bgr_median, desc, float(area))
+@dataclass(frozen=True, slots=True)
+class _Found:
+    objects: list[_Measured]
+    notes: list[str]
 
 
-def _descriptor(alpha: np.ndarray, m: dict[str, float], cx: float, cy: float) -> tuple[float, ...]:
-    """The shape features of one object's coverage map (see SHAPE_FEATURES)."""
+class _Perceiver:
+    """One picture's perception: background, components, and their objects."""
+
+    def __init__(self, bgr: np.ndarray) -> None:
+        self.bgr = bgr
+        self.h, self.w = bgr.shape[:2]
+        self.bg = bgmod.estimate(bgr)
+        self.ref = np.array(self.bg.reference, dtype=np.float32)
+        self.smooth = self.bg.noise > SMOOTH_NOISE
+
+    def run(self) -> _Found:
+        bg = self.bg
+        if bg.coverage < MIN_BACKGROUND:
+            raise SceneError(
+                "the picture does not look like flat shapes on plain paper "
+                f"(only {100 * bg.coverage:.0f}% of it reads as a plain background)"
+            )
+        if bg.noise > MAX_NOISE:
+            raise SceneError(
+                "the picture does not look like flat shapes on plain paper "
+                f"(it is mostly noise: sigma {bg.noise:.0f} levels)"
+            )
+        src = self.bgr
+        noise = bg.noise
+        if self.smooth:
+            # A Gaussian of sigma s divides white noise by about 2 s sqrt(pi); this
+            # one brings it to a level the seed threshold clears by SEED_SIGMAS.
+            s = min(2.0, max(0.7, noise / (2 * math.sqrt(math.pi) * SEED_LEVELS / SEED_SIGMAS)))
+            src = cv2.GaussianBlur(self.bgr, (0, 0), s)
+            noise = noise / (2 * s * math.sqrt(math.pi))
+        self.src = src
+        self.noise = noise
+        if bg.flat:
+            self.field = None
+            diff = cv2.absdiff(src, np.full(3, 0, np.uint8) + np.rint(self.ref).astype(np.uint8))
+        else:
+            self.field = bg.field(self.h, self.w)
+            diff = cv2.absdiff(src, self.field)
+        ch = cv2.split(diff)
+        self.contrast = cv2.max(cv2.max(ch[0], ch[1]), ch[2])  # numpy's max(axis=2) is 8x slower
+        seed_level = max(SEED_LEVELS, SEED_SIGMAS * noise)
+        _, mask = cv2.threshold(self.contrast, seed_level, 1, cv2.THRESH_BINARY)
+        n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        self.labels = labels
+        ringing, near_strong = self._ringing()
+        objects: list[_Measured] = []
+        specks = 0
+        textured = 0.0
+        fg = 0.0
+        if n > 1:
+            from scipy import ndimage
+
+            peaks = ndimage.maximum(self.contrast, labels, np.arange(1, n))
+            middles = ndimage.median(self.contrast, labels, np.arange(1, n)) if ringing else None
+        for k in range(1, n):
+            area = int(stats[k, cv2.CC_STAT_AREA])
+            if area < MIN_PIXELS:
+                if peaks[k - 1] >= 2 * MIN_CONTRAST:
+                    specks += 1
+                continue
+            if peaks[k - 1] < MIN_CONTRAST:
+                continue
+            if ringing and middles[k - 1] <= RINGING_MARGIN * ringing:
+                x, y = int(stats[k, cv2.CC_STAT_LEFT]), int(stats[k, cv2.CC_STAT_TOP])
+                box = near_strong[y : y + stats[k, cv2.CC_STAT_HEIGHT], x : x + stats[k, cv2.CC_STAT_WIDTH]]
+                own = labels[y : y + box.shape[0], x : x + box.shape[1]] == k
+                if box[own].any():
+                    continue  # as faint as the ringing beside a strong edge: ringing
+            got, tex = self._component(k, stats[k])
+            objects += got
+            fg += area
+            textured += area * tex
+            if len(objects) > MAX_OBJECTS:
+                raise SceneError(
+                    "the picture does not look like flat shapes: it has more than "
+                    f"{MAX_OBJECTS} objects"
+                )
+        if fg and textured / fg > 0.5:
+            raise SceneError(
+                "the picture does not look like flat shapes on plain paper "
+                "(its regions are textured or shaded, as in a photograph)"
+            )
+        if specks > MAX_SPECKS and specks > len(objects):
+            raise SceneError(
+                "the picture does not look like flat shapes: it has "
+                f"{specks} specks too small to be shapes"
+            )
+        if not objects:
+            raise SceneError("the image has no objects (it is empty or all one color)")
+        return _Found(objects, [])
+
+    def _ringing(self) -> tuple[float, np.ndarray | None]:
+        """How strong the ringing beside strong edges is (levels), and where it can be.
+
+        JPEG compression rings around strong edges, within its 8 x 8 blocks,
+        with an amplitude in proportion to the edge. The level is the 95th
+        percentile of contrast RINGING_FROM..RINGING_REACH px outside strong
+        pixels (STRONG_LEVELS); on a clean picture it is 0.
+        """
+        strong = (self.contrast >= STRONG_LEVELS).astype(np.uint8)
+        if not strong.any():
+            return 0.0, None
+        reach = cv2.getStructuringElement(cv2.MORPH_RECT, (2 * RINGING_REACH + 1,) * 2)
+        near = cv2.dilate(strong, reach)
+        inner = cv2.dilate(strong, cv2.getStructuringElement(cv2.MORPH_RECT, (2 * RINGING_FROM + 1,) * 2))
+        band = (near > 0) & (inner == 0)
+        vals = self.contrast[band]
+        if vals.size < 50:
+            return 0.0, None
+        level = float(np.percentile(vals, RINGING_PERCENTILE))
+        return (level if level >= SEED_LEVELS else 0.0), near
+
+    # -- one component -------------------------------------------------------------
+
+    def _component(self, k: int, stat: np.ndarray) -> tuple[list[_Measured], bool]:
+        """The objects of component k, and whether its interior is textured."""
+        x0 = max(int(stat[cv2.CC_STAT_LEFT]) - 3, 0)
+        y0 = max(int(stat[cv2.CC_STAT_TOP]) - 3, 0)
+        x1 = min(int(stat[cv2.CC_STAT_LEFT] + stat[cv2.CC_STAT_WIDTH]) + 3, self.w)
+        y1 = min(int(stat[cv2.CC_STAT_TOP] + stat[cv2.CC_STAT_HEIGHT]) + 3, self.h)
+        roi = _Roi(self, k, x0, y0, x1, y1)
+        parts, textured = roi.color_parts()
+        out: list[_Measured] = []
+        for part_mask, color in parts:
+            out += roi.objects_of(part_mask, color, [p for p, _ in parts if p is not part_mask])
+        return out, textured
+
+
+class _Roi:
+    """A component's box, with the arrays its objects are measured from."""
+
+    def __init__(self, per: _Perceiver, k: int, x0: int, y0: int, x1: int, y1: int) -> None:
+        self.per = per
+        self.x0, self.y0 = x0, y0
+        lab = per.labels[y0:y1, x0:x1]
+        self.own = (lab == k).astype(np.uint8)
+        self.others = ((lab != k) & (lab != 0)).astype(np.uint8)
+        pix = per.src[y0:y1, x0:x1]
+        self.pix = pix
+        if per.field is None:
+            self.norm = pix  # flat paper: colors are read as they are
+            self.contrast = per.contrast[y0:y1, x0:x1]
+        else:
+            # Colors as if lit like the paper's brightest part.
+            gain = per.ref / np.maximum(per.field[y0:y1, x0:x1].astype(np.float32), 1.0)
+            self.norm = pix.astype(np.float32) * gain
+            self.contrast = np.abs(self.norm - per.ref).max(axis=2)
+
+    def _interior(self, mask: np.ndarray) -> np.ndarray:
+        core = cv2.erode(mask, _KERNEL, iterations=2)
+        if not core.any():
+            core = cv2.erode(mask, _KERNEL, iterations=1)
+        return core.astype(bool)
+
+    def color_parts(self) -> tuple[list[tuple[np.ndarray, np.ndarray]], bool]:
+        """[(mask, BGR color)] of the component's color parts, and whether it is textured."""
+        core = self._interior(self.own)
+        if core.any():
+            samples = self.norm[core]
+        else:  # a sliver: its strongest pixels are the least blended with the paper
+            d = self.contrast[self.own.astype(bool)]
+            samples = self.norm[self.own.astype(bool)][d >= np.percentile(d, 75)]
+        color = np.median(samples, axis=0)
+        dev = np.abs(samples.astype(np.float32) - color.astype(np.float32)).max(axis=1)
+        flat = max(FLAT_LEVELS, FLAT_SIGMAS * self.per.noise)
+        if len(dev) < 8 or np.percentile(dev, 90) <= flat:
+            return [(self.own, color)], False
+        clusters = _color_clusters(samples, flat)
+        textured = float(np.median(_nearest_deviation(samples, clusters))) > TEXTURE_LEVELS
+        if len(clusters) < 2:
+            return [(self.own, color)], textured
+        return self._split_by_color(core, clusters, flat, color), textured
+
+    def _split_by_color(
+        self, core: np.ndarray, clusters: np.ndarray, flat: float, whole: np.ndarray
+    ) -> list[tuple[np.ndarray, np.ndarray]]:
+        """Color watershed: pure interior pixels seed each color, paper seeds the rest."""
+        norm = self.norm.astype(np.float32)
+        d = np.abs(norm[:, :, None, :] - clusters[None, None, :, :].astype(np.float32)).max(axis=3)
+        nearest = d.argmin(axis=2)
+        pure = core & (d.min(axis=2) <= flat)
+        markers = np.zeros(self.own.shape, np.int32)
+        markers[pure] = nearest[pure] + 1
+        paper = (cv2.dilate(self.own, _KERNEL, iterations=2) == 0) | (self.others > 0)
+        markers[paper & (markers == 0)] = len(clusters) + 1
+        image = np.clip(np.rint(norm), 0, 255).astype(np.uint8)
+        cv2.watershed(image, markers)
+        parts = []
+        for j in range(len(clusters)):
+            m = ((markers == j + 1) & (self.own > 0)).astype(np.uint8)
+            seam = (markers == -1) & (self.own > 0) & (cv2.dilate(m, _KERNEL) > 0)
+            m[seam] = 1
+            # A shape has an inside: a part that erodes away is a band along an
+            # edge (JPEG's color bleeding, an anti-aliased seam), not a shape.
+            inner = pure & (markers == j + 1) & (cv2.erode(m, _KERNEL, iterations=2) > 0)
+            if int(inner.sum()) < MIN_PIXELS // 2:
+                continue
+            parts.append((m, np.median(norm[inner], axis=0)))
+        if len(parts) < 2:
+            return [(self.own, whole)]
+        return parts
+
+    def objects_of(
+        self, part: np.ndarray, color: np.ndarray, rivals: list[np.ndarray]
+    ) -> list[_Measured]:
+        """The objects of one color part: its pieces at half coverage, split at necks."""
+        per = self.per
+        depth = float(np.abs(color.astype(np.float32) - per.ref).max())
+        if depth < MIN_CONTRAST:
+            return []
+        blocked = self.others.copy()
+        for r in rivals:
+            blocked |= r
+        region = cv2.dilate(part, _KERNEL) & (1 - blocked)
+        alpha = np.clip(self.contrast.astype(np.float32) / depth, 0.0, 1.0) * region
+        half = (alpha >= 0.5).astype(np.uint8)
+        n, lab, stats, _ = cv2.connectedComponentsWithStats(half, connectivity=8)
+        big = [j for j in range(1, n) if stats[j, cv2.CC_STAT_AREA] >= MIN_PIXELS // 2]
+        if len(big) <= 1:
+            return self._measure_piece(alpha, color, depth)
+        out: list[_Measured] = []
+        for j in big:
+            piece = (lab == j).astype(np.uint8)
+            rest = ((lab != j) & (lab != 0)).astype(np.uint8)
+            # A piece keeps its faint rim, never a neighbour's pixels.
+            reg = cv2.dilate(piece, _KERNEL, iterations=2) & region & (1 - cv2.dilate(rest, _KERNEL))
+            out += self._measure_piece(alpha * reg, color, depth)
+        return out
+
+    def _measure_piece(self, alpha: np.ndarray, color: np.ndarray, depth: float) -> list[_Measured]:
+        m = cv2.moments(alpha)
+        if m["m00"] <= 0:
+            return []
+        outline = trace(_unalias(alpha))
+        if outline is not None and _may_hold_several(outline):
+            parts, uncertain = _neck_split(outline)
+            if len(parts) > 1:
+                out: list[_Measured] = []
+                for p in parts:
+                    a = alpha * p
+                    if cv2.countNonZero((a >= 0.5).astype(np.uint8)) >= MIN_PIXELS // 2:
+                        out += self._measure_piece(a, color, depth)
+                return out
+        else:
+            uncertain = False
+        if m["m00"] < MIN_PIXELS / 2:
+            return []
+        cx, cy = m["m10"] / m["m00"], m["m01"] / m["m00"]
+        desc = describe(outline, m, cx, cy)
+        bgr = (float(color[0]), float(color[1]), float(color[2]))
+        return [_Measured(cx + self.x0, cy + self.y0, bgr, desc, float(m["m00"]), uncertain)]
+
+
+def _unalias(alpha: np.ndarray) -> np.ndarray:
+    """The coverage to trace: an aliased (hard-edged) one smoothed by half a pixel.
+
+    A shape drawn without anti-aliasing has a staircase outline, whose steps
+    read as notches and extra corners at small sizes. Its edge pixels are all
+    either covered or not: when fewer than ALIASED_SHARE of the pixels along
+    the outline are partly covered, the coverage is smoothed (Gaussian,
+    UNALIAS_SIGMA px), which puts the half-coverage line where the staircase's
+    average lies. Anti-aliased outlines are traced as they are.
+    """
+    half = (alpha >= 0.5).astype(np.uint8)
+    ring = int(half.sum()) - int(cv2.erode(half, _KERNEL).sum())
+    partial = int(cv2.countNonZero(((alpha > 0.15) & (alpha < 0.85)).astype(np.uint8)))
+    if ring <= 0 or partial >= ALIASED_SHARE * ring:
+        return alpha
+    return cv2.GaussianBlur(alpha, (0, 0), UNALIAS_SIGMA)
+
+
+def _color_clusters(samples: np.ndarray, flat: float) -> np.ndarray:
+    """Distinct colors among a blob's interior samples (BGR rows), largest first.
+
+    k-means with k = 2..4, keeping clusters that hold COLOR_PART_SHARE of the
+    samples and lie DISTINCT_COLORS apart in CIELAB (closer ones are one color
+    with shading, JPEG blocks or an anti-aliased seam).
+    """
+    data = samples.reshape(-1, 3).astype(np.float32)
+    if len(data) > 1500:
+        data = data[np.linspace(0, len(data) - 1, 1500).astype(int)]
+    best = np.median(data, axis=0)[None]
+    criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 20, 0.5)
+    for k in (2, 3, 4):
+        if len(data) < 4 * k:
+            break
+        cv2.setRNGSeed(k)  # the same picture always gives the same clusters
+        _, lab, centers = cv2.kmeans(data, k, None, criteria, 3, cv2.KMEANS_PP_CENTERS)
+        lab = lab.ravel()
+        keep = []
+        for j in np.argsort(-np.bincount(lab, minlength=k)):
+            share = float((lab == j).mean())
+            if share < COLOR_PART_SHARE:
+                continue
+            c = np.median(data[lab == j], axis=0)
+            if all(delta_e(_lab1(c), _lab1(o)) >= DISTINCT_COLORS for o in keep):
+                keep.append(c)
+        best = np.array(keep) if len(keep) > len(best) else best
+        dev = _nearest_deviation(data, np.array(keep))
+        if np.percentile(dev, 90) <= flat:
+            break
+    return best
+
+
+def _lab1(bgr: np.ndarray) -> np.ndarray:
+    return bgr_to_lab(np.clip(np.asarray(bgr, dtype=np.float64), 0, 255)[None])[0]
+
+
+def _nearest_deviation(samples: np.ndarray, centers: np.ndarray) -> np.ndarray:
+    """Each sample's largest-channel distance to its nearest center."""
+    d = np.abs(samples.reshape(-1, 1, 3).astype(np.float32) - centers[None].astype(np.float32))
+    return d.max(axis=2).min(axis=1)
+
+
+def _may_hold_several(outline: Outline) -> bool:
+    """Only blobs with two or more notches can be touching shapes: a cheap test first."""
+    from curiobot.scenes.descriptor import notch_features
+
+    if outline.area > 0.97 * outline.hull_area:
+        return False
+    return notch_features(outline)[0] >= 2
+
+
+def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
+    """Split a blob at necks of its distance transform (see NECK_SPLIT).
+
+    Returns the parts as ROI-resolution masks (uint8) and whether a neck was
+    nearly, but not quite, narrow enough to split at (then one part).
+    """
     f = OUTLINE_UPSAMPLE
-    up = cv2.resize(alpha, None, fx=f, fy=f, interpolation=cv2.INTER_LINEAR)
-    contours, _ = cv2.findContours(
-        (up >= 0.5).astype(np.uint8), cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE
-    )
-    if not contours:
-        return (1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0)
-    c = max(contours, key=cv2.contourArea)
-    # Back to ROI pixel units: upsampled pixel u has its center at (u + 1/2) / f - 1/2.
-    pts = (c.reshape(-1, 2).astype(np.float32) + 0.5) / f - 0.5
-    area = abs(cv2.contourArea(pts))
-    idx = cv2.convexHull(c, returnPoints=False)
-    hull = pts[idx.ravel()]
-    hull_area = max(abs(cv2.contourArea(hull)), 1e-9)
-
-    mu20, mu02, mu11 = m["mu20"], m["mu02"], m["mu11"]
-    spread = math.sqrt((mu20 - mu02) ** 2 + 4 * mu11 * mu11)
-    major, minor = (mu20 + mu02 + spread) / 2, (mu20 + mu02 - spread) / 2
-    elongation = math.sqrt(max(minor, 0.0) / major) if major > 0 else 1.0
-
-    defect = _deepest_defect(pts, idx) / math.sqrt(hull_area)
-
-    (_, _), (bw, bh), _ = cv2.minAreaRect(hull)  # the hull gives the same, faster
-    box_fill = area / max(bw * bh, 1e-9)
-    _, radius = cv2.minEnclosingCircle(hull)
-    disc_fill = area / max(math.pi * radius * radius, 1e-9)
-    hull64 = hull.reshape(-1, 2).astype(np.float64)
-    roundness = _hull_roundness(hull64, cx, cy)
-    h = _hull_harmonics(hull64, cx, cy)
-    # Coverage over the outer outline's area: 1 for a filled shape, less with holes.
-    fill = float(m["m00"]) / max(area, 1e-9)
-    values = (elongation, area / hull_area, defect, box_fill, disc_fill, roundness, *h, fill)
-    return tuple(round(v, 6) for v in values)
-
-
-def _deepest_defect(outline_pts: np.ndarray, hull_idx: np.ndarray) -> float:
-    """Depth of the deepest convexity defect: the farthest any outline point lies
-    inside the hull edge that spans it (cv2.convexityDefects' depth).
-
-    Computed here rather than with cv2.convexityDefects, which raises when the
-    hull indices are not monotonic (a traced outline that touches itself, as
-    small moons' tips can) and so lost the moon's main feature.
-    """
-    n = len(outline_pts)
-    h = np.unique(hull_idx.ravel())  # sorted: hull vertices in outline order
-    if len(h) < 3:
-        return 0.0
-    seg = (np.searchsorted(h, np.arange(n), side="right") - 1) % len(h)
-    a = outline_pts[h[seg]].astype(np.float64)
-    b = outline_pts[h[(seg + 1) % len(h)]].astype(np.float64)
-    p = outline_pts.astype(np.float64)
-    e = b - a
-    cross = np.abs(e[:, 0] * (p[:, 1] - a[:, 1]) - e[:, 1] * (p[:, 0] - a[:, 0]))
-    length = np.hypot(e[:, 0], e[:, 1])
-    return float((cross / np.maximum(length, 1e-12)).max())
+    mask = outline.mask
+    dist = cv2.distanceTransform(mask, cv2.DIST_L2, 5)
+    peak = cv2.dilate(dist, np.ones((5, 5), np.uint8))
+    cand = np.argwhere((dist >= peak) & (dist >= 2.0 * f))
+    if len(cand) < 2:
+        return [np.ones((mask.shape[0] // f, mask.shape[1] // f), np.uint8)], False
+    heights = dist[cand[:, 0], cand[:, 1]]
+    order = np.argsort(-heights, kind="stable")
+    kept: list[tuple[int, int, float]] = []
+    uncertain = False
+    for i in order:
+        y, x = int(cand[i, 0]), int(cand[i, 1])
+        r = float(heights[i])
+        # Inside a kept part's inscribed disc: the same part.
+        if any((y - ky) ** 2 + (x - kx) ** 2 <= (kr + r) ** 2 * 0.5 for ky, kx, kr in kept):
+            continue
+        if not kept:
+            kept.append((y, x, r))
+            continue
+        _, lab = cv2.connectedComponents((dist >= NECK_SPLIT * r).astype(np.uint8), connectivity=8)
+        mine = lab[y, x]
+        if all(lab[ky, kx] != mine for ky, kx, _ in kept):
+            kept.append((y, x, r))
+            continue
+        _, lab_u = cv2.connectedComponents(
+            (dist >= NECK_UNCERTAIN * r).astype(np.uint8), connectivity=8
+        )
+        if all(lab_u[ky, kx] != lab_u[y, x] for ky, kx, _ in kept):
+            uncertain = True
+        if len(kept) >= 8:
+            break
+    h, w = mask.shape[0] // f, mask.shape[1] // f
+    if len(kept) < 2:
+        return [np.ones((h, w), np.uint8)], uncertain
+    markers = np.zeros(mask.shape, np.int32)
+    for j, (y, x, r) in enumerate(kept):
+        cv2.circle(markers, (x, y), max(1, int(r * 0.5)), j + 1, -1)
+    markers[mask == 0] = len(kept) + 1
+    land = np.clip(255 - dist * (255.0 / max(float(dist.max()), 1e-6)), 0, 255).astype(np.uint8)
+    cv2.watershed(cv2.cvtColor(land, cv2.COLOR_GRAY2BGR), markers)
+    # Back to ROI pixels: the upsampled pixels nearest each ROI pixel's center.
+    small = markers[f // 2 :: f, f // 2 :: f][:h, :w]
+    parts = []
+    for j in range(len(kept)):
+        p = (small == j + 1).astype(np.uint8)
+        grown = cv2.dilate(p, _KERNEL, iterations=2)
+        others = np.isin(small, [i + 1 for i in range(len(kept)) if i != j])
+        parts.append((grown & (~others).astype(np.uint8)).astype(np.float32))
+    return parts, False
 
 
-def _hull_roundness(hull: np.ndarray, cx: float, cy: float) -> float:
-    """Nearest over farthest distance from the centroid to the convex hull.
-
-    The hull, not the outline, so that notches (heart, moon) do not make it
-    jitter; for convex shapes the two are the same.
-    """
-    p0 = hull - (cx, cy)
-    seg = np.concatenate([p0[1:], p0[:1]]) - p0
-    t = np.clip(-(p0 * seg).sum(1) / np.maximum((seg * seg).sum(1), 1e-12), 0.0, 1.0)
-    nearest = np.hypot(*(p0 + t[:, None] * seg).T).min()
-    farthest = np.hypot(p0[:, 0], p0[:, 1]).max()
-    return float(nearest / farthest) if farthest > 0 else 1.0
+# --- instances -----------------------------------------------------------------------
 
 
-_RAYS = 128  # 16 samples per period of the 8th harmonic
-_RAY_ANGLES = 2 * np.pi * np.arange(_RAYS) / _RAYS
+def _group_colors(values: list[tuple[float, ...]]) -> list[int]:
+    """Color instance of each value: connected components of `same_color`.
 
-
-def _hull_harmonics(hull: np.ndarray, cx: float, cy: float) -> tuple[float, ...]:
-    """Amplitudes of HARMONICS in the hull's radius-against-angle profile.
-
-    The profile is sampled on _RAYS equal angles and divided by its mean, so
-    the amplitudes are invariant to scale, and (being magnitudes) to rotation.
-    A regular n-gon has energy only at multiples of n.
-    """
-    p = hull - (cx, cy)
-    ang = np.arctan2(p[:, 1], p[:, 0]) % (2 * np.pi)
-    order = np.argsort(ang, kind="stable")
-    p, ang = p[order], ang[order]
-    # The centroid is inside the hull, so the hull is star-shaped about it and each
-    # ray crosses the edge between the two vertices whose angles bracket it.
-    j = np.searchsorted(ang, _RAY_ANGLES, side="right") % len(p)
-    a, b = p[j - 1], p[j]
-    e = b - a
-    dx, dy = np.cos(_RAY_ANGLES), np.sin(_RAY_ANGLES)
-    den = dx * e[:, 1] - dy * e[:, 0]
-    num = a[:, 0] * e[:, 1] - a[:, 1] * e[:, 0]
-    safe = np.abs(den) > 1e-12
-    r = np.where(safe, num / np.where(safe, den, 1.0), np.hypot(a[:, 0], a[:, 1]))
-    r = r / r.mean()
-    spectrum = np.abs(np.fft.rfft(r)) * (2.0 / _RAYS)
-    return tuple(float(spectrum[k]) for k in HARMONICS)
-
-
-def _group(values: list[tuple[float, ...]], kind: str) -> list[int]:
-    """Instance number of each value: connected components of `same_color`/`same_shape`.
-
-    Candidate pairs come from a k-d tree (Euclidean for colors; Chebyshev on
-    tolerance-scaled features for shapes), so memory stays linear for 1,000
+    Candidate pairs come from a k-d tree, so memory stays linear for 1,000
     objects; each candidate is then confirmed with exactly the public test.
     """
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
     from scipy.spatial import cKDTree
 
     arr = np.array(values, dtype=float)
-    n = len(arr)
-    if kind == "color":
-        pairs = cKDTree(arr).query_pairs(COLOR_TOLERANCE * (1 + 1e-9), output_type="ndarray")
-        ok = np.sqrt(((arr[pairs[:, 0]] - arr[pairs[:, 1]]) ** 2).sum(axis=1)) <= COLOR_TOLERANCE
-    else:
+    pairs = cKDTree(arr).query_pairs(COLOR_TOLERANCE * (1 + 1e-9), output_type="ndarray")
+    ok = np.sqrt(((arr[pairs[:, 0]] - arr[pairs[:, 1]]) ** 2).sum(axis=1)) <= COLOR_TOLERANCE
+    return _components(len(arr), pairs[ok])
+
+
+def _group_shapes(descs: list[tuple[float, ...]]) -> list[int]:
+    """Shape instance of each descriptor: its category, or legacy-feature likeness without one."""
+    from scipy.spatial import cKDTree
+
+    cats = [category(d) for d in descs]
+    n = len(descs)
+    pairs: list[tuple[int, int]] = []
+    first: dict[str, int] = {}
+    for i, c in enumerate(cats):
+        if c is not None:
+            j = first.setdefault(c, i)
+            if j != i:
+                pairs.append((j, i))
+    loose = [i for i, c in enumerate(cats) if c is None]
+    if len(loose) > 1:
         tol = np.array(SHAPE_TOLERANCES)
-        tree = cKDTree(arr / tol)
-        pairs = tree.query_pairs(1 + 1e-9, p=np.inf, output_type="ndarray")
-        ok = (np.abs(arr[pairs[:, 0]] - arr[pairs[:, 1]]) <= tol).all(axis=1)
-    pairs = pairs[ok]
+        arr = np.array([descs[i][: len(tol)] for i in loose], dtype=float)
+        cand = cKDTree(arr / tol).query_pairs(1 + 1e-9, p=np.inf, output_type="ndarray")
+        ok = (np.abs(arr[cand[:, 0]] - arr[cand[:, 1]]) <= tol).all(axis=1)
+        pairs += [(loose[a], loose[b]) for a, b in cand[ok]]
+    return _components(n, np.array(pairs, dtype=int).reshape(-1, 2))
+
+
+def _components(n: int, pairs: np.ndarray) -> list[int]:
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
     graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
     _, labels = connected_components(graph, directed=False)
     numbers: dict[int, int] = {}
@@ -369,10 +738,27 @@ def same_color(lab_a: tuple[float, ...], lab_b: tuple[float, ...]) -> bool:
 
 
 def same_shape(desc_a: tuple[float, ...], desc_b: tuple[float, ...]) -> bool:
-    """Whether two shape descriptors are one shape (the test perception groups instances by)."""
-    if len(desc_a) != len(SHAPE_TOLERANCES) or len(desc_b) != len(SHAPE_TOLERANCES):
+    """Whether two shape descriptors are one shape (the test perception groups instances by).
+
+    Descriptors of one category match; so do two without a category whose
+    legacy features agree. A legacy descriptor (curiobot 0.1's ten features,
+    as older knowledge files hold) is compared on those ten features with the
+    tolerances of then, so that such files keep recognising what they learned.
+    """
+    legacy = len(LEGACY_FEATURES)
+    full = len(SHAPE_FEATURES)
+    if {len(desc_a), len(desc_b)} - {legacy, full}:
         return False
-    return all(abs(a - b) <= t for a, b, t in zip(desc_a, desc_b, SHAPE_TOLERANCES, strict=True))
+    close = all(
+        abs(a - b) <= t
+        for a, b, t in zip(desc_a[:legacy], desc_b[:legacy], SHAPE_TOLERANCES, strict=True)
+    )
+    if len(desc_a) == legacy or len(desc_b) == legacy:
+        return close
+    ca, cb = category(desc_a), category(desc_b)
+    if ca is not None or cb is not None:
+        return ca == cb
+    return close
 
 
 def canonical_color_value(name: str) -> tuple[float, float, float]:

@@ -1,0 +1,168 @@
+"""The background of a picture, estimated rather than assumed white.
+
+A picture of flat shapes is paper (white, grey, cream, any plain color) under
+light that may fall off smoothly across it, with shapes on top. The paper is
+what most of the picture is, and it changes only slowly; the shapes are small
+patches of other colors. So the background is estimated from coarse blocks:
+
+1. The picture is cut into about BLOCKS_ALONG blocks along its longer side.
+   Each block's per-channel median of a fixed sample grid (8 x 8 pixels) is
+   its color: a shape covering less than half a block does not move it.
+2. A median filter over the block grid (MEDIAN_WINDOW blocks, wider than the
+   largest shapes) gives a first guess of the paper everywhere; blocks more
+   than INLIER_LEVELS from it hold shapes and are left out.
+3. A quadratic surface per channel is fitted to the remaining blocks, twice,
+   each time dropping blocks that stray from it by more than 4 robust sigmas
+   (at least INLIER_LEVELS / 3). A quadratic models linear falloff and
+   vignetting; what it misses (a light spot) is added back as the residual,
+   smoothed over neighbouring blocks.
+4. The noise level is the median over background blocks of each block's
+   spread (its samples' half-width from median to 16th or 84th percentile),
+   so that block-to-block light changes do not count as noise.
+
+The result is a field of background colors (or one color when the fit is flat
+to within a level, as for the project's own renders), the paper's reference
+color (its brightest part: colors are read as if lit like that), the noise
+level, and the fraction of blocks that are background, which tells whether
+the picture has a plain background at all.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+#: Blocks along the picture's longer side (so blocks are 16 px on a 640 px picture).
+BLOCKS_ALONG = 40
+#: Smallest block side, in pixels.
+MIN_BLOCK = 8
+#: Samples per block side: each block's color is the median of SAMPLES^2 pixels.
+SAMPLES = 8
+#: The first guess's median filter spans this many blocks (wider than any shape).
+MEDIAN_WINDOW = 11
+#: Blocks this far (largest channel difference, levels) from a guess hold a shape.
+INLIER_LEVELS = 12.0
+#: A fitted field whose blocks all lie within this of one color is taken as flat.
+FLAT_LEVELS = 1.0
+#: Gaussian factor turning a median absolute deviation into a standard deviation.
+_MAD_TO_SIGMA = 1.4826
+
+
+@dataclass(frozen=True, slots=True)
+class Background:
+    """A picture's estimated background (see the module docstring)."""
+
+    #: The brightest background color, per channel (BGR): colors are normalised to it.
+    reference: tuple[float, float, float]
+    #: Background color per block (gh, gw, 3) float32, or None when it is flat.
+    blocks: np.ndarray | None
+    #: Block side in pixels.
+    block: int
+    #: Noise standard deviation of the background, largest over channels (levels).
+    noise: float
+    #: Fraction of blocks that are background.
+    coverage: float
+    #: Median, over background blocks, of the fitted field's error there (levels).
+    misfit: float
+
+    @property
+    def flat(self) -> bool:
+        return self.blocks is None
+
+    def field(self, height: int, width: int) -> np.ndarray:
+        """The background at every pixel, BGR uint8 (height, width, 3)."""
+        if self.blocks is None:
+            ref = np.array(self.reference, dtype=np.float64)
+            return np.broadcast_to(np.rint(ref).astype(np.uint8), (height, width, 3))
+        gh, gw = self.blocks.shape[:2]
+        full = cv2.resize(self.blocks, (gw * self.block, gh * self.block), interpolation=cv2.INTER_LINEAR)
+        return np.ascontiguousarray(np.clip(np.rint(full[:height, :width]), 0, 255).astype(np.uint8))
+
+
+def estimate(bgr: np.ndarray) -> Background:
+    """Estimate the background of a BGR uint8 picture (see the module docstring)."""
+    h, w = bgr.shape[:2]
+    step = max(1, int(math.ceil(max(h, w) / (BLOCKS_ALONG * SAMPLES))))
+    block = max(MIN_BLOCK, step * SAMPLES)
+    step = block // SAMPLES
+    gh, gw = -(-h // block), -(-w // block)
+    # The sample grid: SAMPLES x SAMPLES pixels per block; edge blocks repeat the border.
+    sub = bgr[step // 2 :: step, step // 2 :: step]
+    sub = cv2.copyMakeBorder(
+        sub, 0, gh * SAMPLES - sub.shape[0], 0, gw * SAMPLES - sub.shape[1], cv2.BORDER_REPLICATE
+    )
+    cells = sub.reshape(gh, SAMPLES, gw, SAMPLES, 3).transpose(0, 2, 4, 1, 3)
+    cells = cells.reshape(gh, gw, 3, SAMPLES * SAMPLES)
+    k = SAMPLES * SAMPLES // 2
+    part = np.partition(cells, (k - 1, k), axis=-1)
+    med = (part[..., k - 1].astype(np.float32) + part[..., k]) / 2  # (gh, gw, 3)
+
+    window = min(MEDIAN_WINDOW, 2 * ((min(gh, gw) - 1) // 2) + 1)
+    guess = med
+    if window >= 3:
+        guess = cv2.medianBlur(np.rint(med).astype(np.uint8), window).astype(np.float32)
+    inliers = np.abs(med - guess).max(axis=2) <= INLIER_LEVELS
+    if inliers.sum() < 6:
+        inliers = np.ones((gh, gw), dtype=bool)
+
+    ref = np.median(med[inliers], axis=0)
+    near = np.abs(med - ref).max(axis=2) <= INLIER_LEVELS / 3
+    if near.sum() >= 0.8 * inliers.sum() and np.ptp(med[near], axis=0).max() <= FLAT_LEVELS:
+        # One color to within a level: no fit needed (the project's own renders land here).
+        return Background(_triple(ref), None, block, _noise(cells, near), float(near.mean()), 0.0)
+
+    yy, xx = np.mgrid[0:gh, 0:gw].astype(np.float64)
+    u, v = (xx + 0.5) / gw - 0.5, (yy + 0.5) / gh - 0.5
+    design = np.stack([np.ones_like(u), u, v, u * u, u * v, v * v], axis=-1).reshape(-1, 6)
+    values = med.reshape(-1, 3).astype(np.float64)
+    fitted = guess.reshape(-1, 3).astype(np.float64)
+    for _ in range(3):
+        sel = inliers.ravel()
+        if sel.sum() >= 12:
+            a = design[sel]
+            coef = np.linalg.solve(a.T @ a + 1e-9 * np.eye(6), a.T @ values[sel])
+            fitted = design @ coef
+        err = np.abs(values - fitted).max(axis=1)
+        spread = _MAD_TO_SIGMA * float(np.median(err[sel])) if sel.any() else 0.0
+        limit = max(INLIER_LEVELS / 3, 4.0 * spread)
+        inliers = (err <= limit).reshape(gh, gw)
+        if inliers.sum() < 6:
+            inliers = (err <= np.partition(err, 5)[5]).reshape(gh, gw)
+    field = fitted.reshape(gh, gw, 3).astype(np.float32)
+    # What the quadratic misses (a spot of light), smoothed over neighbouring background blocks.
+    m = inliers.astype(np.float32)
+    resid = (med - field) * m[..., None]
+    weight = cv2.GaussianBlur(m, (0, 0), 1.0, borderType=cv2.BORDER_REPLICATE)
+    smooth = cv2.GaussianBlur(resid, (0, 0), 1.0, borderType=cv2.BORDER_REPLICATE)
+    fade = np.clip(weight / 0.5, 0.0, 1.0)[..., None]
+    field = field + smooth / np.maximum(weight, 1e-6)[..., None] * fade
+
+    misfit = float(np.median(np.abs(med - field).max(axis=2)[inliers]))
+    noise = _noise(cells, inliers)
+    reference = np.percentile(field[inliers], 95, axis=0)
+    if np.ptp(field[inliers], axis=0).max() <= FLAT_LEVELS:
+        ref = np.median(med[inliers], axis=0)
+        return Background(_triple(ref), None, block, noise, float(inliers.mean()), misfit)
+    return Background(_triple(reference), field, block, noise, float(inliers.mean()), misfit)
+
+
+def _noise(cells: np.ndarray, inliers: np.ndarray) -> float:
+    """Noise sigma of the background blocks (see the module docstring).
+
+    Each block's spread is the wider of its two half-widths (median to the 16th
+    and to the 84th percentile, one sigma each for Gaussian noise): noise on
+    white paper is clipped at 255, which empties the upper half and would make
+    a median absolute deviation read zero.
+    """
+    if not inliers.any():
+        return 0.0
+    q = np.percentile(cells[inliers], (15.87, 50.0, 84.13), axis=-1)  # (3, k, 3)
+    half = np.maximum(q[1] - q[0], q[2] - q[1])  # (k, 3)
+    return float(np.median(half, axis=0).max())
+
+
+def _triple(v: np.ndarray) -> tuple[float, float, float]:
+    return (float(v[0]), float(v[1]), float(v[2]))

@@ -1,0 +1,107 @@
+"""Shape categories: the name a person would give a shape, decided from its descriptor.
+
+Objects share a shape instance when they fall in the same category, whatever
+their size, rotation, mirror image or proportions; proportions decide only
+where they define the name (square or rectangle, circle or oval). The rules,
+in the order they are tried (docs/perception.md gives the reasons for every
+number):
+
+- A shape with a hole (fill below MIN_FILL) has no category.
+- Corners: the fewest k in 3..8 for which an enclosing k-gon adds at most
+  CORNER_EXCESS of the convex hull's area, while the (k-1)-gon adds
+  CORNER_JUMP times as much (a true corner makes the excess collapse; a round
+  outline only lets it shrink gradually). None such: the hull is round.
+- Convex shapes (no notch): round ones are circles, or ovals when elongated
+  (elongation below ROUND_ELONGATION); 3 corners make a triangle, 5 a
+  pentagon, 6 a hexagon, 8 an octagon; 4 corners make a square or rectangle
+  (both pairs of sides parallel within PARALLEL_DEGREES, corners within
+  RIGHT_DEGREES of square; a square when elongation is at least
+  SQUARE_ELONGATION), a parallelogram (both pairs parallel, corners not
+  square) or a trapezoid (one pair parallel).
+- Notched shapes: five or more notches make a star (any number of points); four
+  make a cross when the hull has 8 corners (two per arm end), a four-pointed
+  star when it has 4; two make an arrow when the hull has 4 or 5 corners (tip,
+  barbs, tail); one makes a heart or a moon when the hull is round: a moon when
+  the notch takes a big bite (solidity below MOON_SOLIDITY), a heart otherwise.
+- Anything else (an L, a 7-gon, a ring, two shapes the splitter kept as one)
+  has no category; such shapes are grouped by likeness of their legacy
+  features instead (see perception.same_shape).
+"""
+
+from __future__ import annotations
+
+from curiobot.scenes.descriptor import CORNER_COUNTS, SHAPE_FEATURES
+
+#: Below this coverage of its own outline a shape has holes: no category.
+MIN_FILL = 0.9
+#: A k-gon fits when it adds at most this fraction of the hull's area...
+CORNER_EXCESS = 0.035
+#: ...and the (k-1)-gon adds at least CORNER_JUMP times as much (a corner that
+#: is cut off costs a lot; one more side on a round outline gains little)...
+CORNER_JUMP = 3.0
+#: ...where an excess below CORNER_FLOOR counts as CORNER_FLOOR: the outline's
+#: own accuracy, about a tenth of a pixel along its length.
+CORNER_FLOOR = 0.004
+#: Round shapes less elongated than this (minor/major axis) are circles.
+ROUND_ELONGATION = 0.85
+#: Four-cornered shapes at least this elongated are squares (else rectangles).
+SQUARE_ELONGATION = 0.85
+#: Opposite sides parallel to within this many degrees count as parallel.
+PARALLEL_DEGREES = 8.0
+#: Corners within this many degrees of 90 count as square corners.
+RIGHT_DEGREES = 8.0
+#: A one-notch round shape is a moon when its area is below this share of its hull.
+MOON_SOLIDITY = 0.8
+
+_INDEX = {name: i for i, name in enumerate(SHAPE_FEATURES)}
+_CONVEX = {3: "triangle", 5: "pentagon", 6: "hexagon", 8: "octagon"}
+
+
+def corners(desc: tuple[float, ...]) -> int:
+    """Corners of the convex hull (3..8), or 0 when it is round (see the module docstring)."""
+    previous = float("inf")
+    for k in CORNER_COUNTS:
+        e = desc[_INDEX[f"excess{k}"]]
+        if e <= CORNER_EXCESS and previous >= CORNER_JUMP * max(e, CORNER_FLOOR):
+            return k
+        previous = e
+    return 0
+
+
+def category(desc: tuple[float, ...]) -> str | None:
+    """The category of a full descriptor (SHAPE_FEATURES), or None if it has none."""
+    if len(desc) != len(SHAPE_FEATURES):
+        return None
+    f = _INDEX
+    if desc[f["fill"]] < MIN_FILL:
+        return None
+    notches = int(round(desc[f["concavities"]]))
+    k = corners(desc)
+    elongation = desc[f["elongation"]]
+    if notches == 0:
+        if k == 0:
+            return "circle" if elongation >= ROUND_ELONGATION else "oval"
+        if k == 4:
+            return _quadrilateral(desc)
+        return _CONVEX.get(k)
+    if notches >= 5:
+        return "star"
+    if notches == 4:
+        return {8: "cross", 4: "star"}.get(k)
+    if notches == 2:
+        return "arrow" if k in (4, 5) else None
+    if notches == 1 and k == 0:
+        return "moon" if desc[f["solidity"]] < MOON_SOLIDITY else "heart"
+    return None
+
+
+def _quadrilateral(desc: tuple[float, ...]) -> str | None:
+    f = _INDEX
+    best, worst = desc[f["parallel_min"]], desc[f["parallel_max"]]
+    if worst <= PARALLEL_DEGREES:
+        if desc[f["corner_skew"]] <= RIGHT_DEGREES:
+            return "square" if desc[f["elongation"]] >= SQUARE_ELONGATION else "rectangle"
+        return "parallelogram"
+    if best <= PARALLEL_DEGREES:
+        return "trapezoid"
+    return None

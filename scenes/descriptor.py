@@ -1,0 +1,311 @@
+"""Shape descriptor: what perception measures of one object's outline.
+
+The descriptor is a tuple of SHAPE_FEATURES, all invariant to position, scale
+and rotation. Its first ten entries (LEGACY_FEATURES) are the descriptor of
+curiobot 0.1, computed exactly as before, so that knowledge files written then
+keep working (see `perception.same_shape`). The entries after them measure
+what a person names a shape by: corners, concavities and parallel sides (see
+`categories`).
+
+Each object's coverage map (the fraction of each pixel the shape covers) is
+upsampled OUTLINE_UPSAMPLE times (bilinear) and traced at one half: a
+sub-pixel outline that keeps the features tight even for small shapes.
+
+Legacy features (typical values on the project's own shapes):
+- `elongation`: minor/major axis of the coverage moments (1 for isotropic shapes).
+- `solidity`: area / convex hull area; `defect`: deepest convexity defect /
+  sqrt(hull area).
+- `box_fill`: area / minimum-area rectangle; `disc_fill`: area / minimum
+  enclosing circle; `roundness`: nearest / farthest hull point from the centroid.
+- `harmonic5/6/8`: amplitudes of the hull's radius-against-angle profile.
+- `fill`: coverage / area inside the outer outline (below 1 with holes).
+
+Features added for categories:
+- `concavities`: how many hull edges have a notch under them: a defect deeper
+  than max(DEFECT_RELATIVE * sqrt(hull area), DEFECT_PIXELS) that is deeper
+  than DENT_PIXELS or notch-shaped (NOTCH_SHARPNESS): a star has 5, a cross 4,
+  an arrow 2, a heart or a moon 1. `notch_area`: the largest defect's area /
+  hull area.
+- `excess3` .. `excess8`: how much area a convex k-gon enclosing the hull must
+  add, as a fraction of the hull area (OpenCV's approxPolyN, a greedy
+  minimal-area contraction). A k-cornered shape has a near-zero excess from k
+  on; a round one decreases smoothly (circle: 0.48, 0.17, 0.13, 0.10, 0.07 for
+  k = 4..8).
+- `parallel_min`, `parallel_max` (degrees): how far from parallel the two pairs
+  of opposite sides of the enclosing 4-gon are, the better pair first;
+  `corner_skew` (degrees): the 4-gon's largest corner deviation from 90.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+#: Upsampling factor of the coverage before tracing the sub-pixel outline.
+OUTLINE_UPSAMPLE = 4
+
+#: The descriptor of curiobot 0.1, unchanged (knowledge files store these).
+LEGACY_FEATURES: tuple[str, ...] = (
+    "elongation",
+    "solidity",
+    "defect",
+    "box_fill",
+    "disc_fill",
+    "roundness",
+    "harmonic5",
+    "harmonic6",
+    "harmonic8",
+    "fill",
+)
+#: The k of the excess features: enough for octagons; a circle needs more.
+CORNER_COUNTS: tuple[int, ...] = (3, 4, 5, 6, 7, 8)
+#: Names of the descriptor's entries, in order.
+SHAPE_FEATURES: tuple[str, ...] = (
+    *LEGACY_FEATURES,
+    "concavities",
+    "notch_area",
+    *(f"excess{k}" for k in CORNER_COUNTS),
+    "parallel_min",
+    "parallel_max",
+    "corner_skew",
+)
+#: Harmonics of the hull's radius profile in the legacy descriptor.
+HARMONICS: tuple[int, ...] = (5, 6, 8)
+
+#: The largest excess recorded (a triangle around a square adds 1).
+MAX_EXCESS = 10.0
+#: Outlines are simplified to within this many pixels before notches are counted.
+SMOOTH_PIXELS = 0.6
+#: A notch is deeper than this fraction of sqrt(hull area)...
+DEFECT_RELATIVE = 0.03
+#: ...and than this many pixels: rasterisers and compressors dent outlines by
+#: up to about a pixel...
+DEFECT_PIXELS = 1.0
+#: ...so a defect less deep than this must also be notch-shaped: depth^2 / area
+#: at least NOTCH_SHARPNESS (a V notch of width w and depth d has 2d/w; a dent
+#: along an edge is far wider than deep).
+DENT_PIXELS = 2.0
+NOTCH_SHARPNESS = 0.15
+
+
+def notch_features(outline: Outline) -> tuple[float, float]:
+    """(concavities, notch_area) of an outline (see the module docstring).
+
+    Measured on the outline simplified to within SMOOTH_PIXELS: a staircase
+    or a wavy anti-aliased edge becomes straight, a notch stays.
+    """
+    simple = cv2.approxPolyDP(outline.points.reshape(-1, 1, 2), SMOOTH_PIXELS, True)
+    pts = simple.reshape(-1, 2)
+    if len(pts) < 4:
+        return 0.0, 0.0
+    idx = cv2.convexHull(simple, returnPoints=False).ravel()
+    depths, areas = _defects(pts, idx)
+    hull_area = outline.hull_area
+    return float(notches(depths, areas, hull_area)), float(areas.max(initial=0.0)) / hull_area
+
+
+def notches(depths: np.ndarray, areas: np.ndarray, hull_area: float) -> int:
+    """How many defects are notches (see DEFECT_RELATIVE, DEFECT_PIXELS, DENT_PIXELS)."""
+    limit = max(DEFECT_RELATIVE * math.sqrt(hull_area), DEFECT_PIXELS)
+    sharp = depths * depths >= NOTCH_SHARPNESS * np.maximum(areas, 1e-9)
+    return int(((depths >= limit) & ((depths >= DENT_PIXELS) | sharp)).sum())
+
+
+@dataclass(frozen=True, slots=True)
+class Outline:
+    """The traced outline of one object, in its ROI's pixel units."""
+
+    points: np.ndarray  # (n, 2) float32, in outline order
+    hull_idx: np.ndarray  # indices of the convex hull's vertices into points
+    mask: np.ndarray  # the upsampled coverage >= 1/2, uint8 (for splitting)
+    area: float
+    hull_area: float
+
+
+def trace(alpha: np.ndarray) -> Outline | None:
+    """The outer outline of a coverage map at half coverage (None if there is none)."""
+    f = OUTLINE_UPSAMPLE
+    up = cv2.resize(alpha, None, fx=f, fy=f, interpolation=cv2.INTER_LINEAR)
+    mask = (up >= 0.5).astype(np.uint8)
+    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    if not contours:
+        return None
+    c = max(contours, key=cv2.contourArea)
+    if len(c) < 3:
+        return None
+    # Back to ROI pixel units: upsampled pixel u has its center at (u + 1/2) / f - 1/2.
+    pts = (c.reshape(-1, 2).astype(np.float32) + 0.5) / f - 0.5
+    idx = cv2.convexHull(c, returnPoints=False).ravel()
+    area = abs(cv2.contourArea(pts))
+    hull_area = max(abs(cv2.contourArea(pts[idx])), 1e-9)
+    return Outline(pts, idx, mask, area, hull_area)
+
+
+def describe(
+    outline: Outline | None, m: dict[str, float], cx: float, cy: float
+) -> tuple[float, ...]:
+    """The descriptor (SHAPE_FEATURES) of an outline and its coverage moments."""
+    if outline is None:
+        return (1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0) + (0.0,) * 9
+    pts, idx = outline.points, outline.hull_idx
+    hull = pts[idx]
+    area, hull_area = outline.area, outline.hull_area
+
+    mu20, mu02, mu11 = m["mu20"], m["mu02"], m["mu11"]
+    spread = math.sqrt((mu20 - mu02) ** 2 + 4 * mu11 * mu11)
+    major, minor = (mu20 + mu02 + spread) / 2, (mu20 + mu02 - spread) / 2
+    elongation = math.sqrt(max(minor, 0.0) / major) if major > 0 else 1.0
+
+    depths = defect_depths(pts, idx)
+    defect = (float(depths.max()) if depths.size else 0.0) / math.sqrt(hull_area)
+    concavities, notch_area = notch_features(outline)
+
+    (_, _), (bw, bh), _ = cv2.minAreaRect(hull)  # the hull gives the same, faster
+    box_fill = area / max(bw * bh, 1e-9)
+    _, radius = cv2.minEnclosingCircle(hull)
+    disc_fill = area / max(math.pi * radius * radius, 1e-9)
+    hull64 = hull.reshape(-1, 2).astype(np.float64)
+    roundness = _hull_roundness(hull64, cx, cy)
+    h = _hull_harmonics(hull64, cx, cy)
+    # Coverage over the outer outline's area: 1 for a filled shape, less with holes.
+    fill = float(m["m00"]) / max(area, 1e-9)
+    excess, quad = _corner_fits(hull)
+    values = (
+        elongation,
+        area / hull_area,
+        defect,
+        box_fill,
+        disc_fill,
+        roundness,
+        *h,
+        fill,
+        concavities,
+        notch_area,
+        *excess,
+        *_quad_angles(quad),
+    )
+    return tuple(round(float(v), 6) for v in values)
+
+
+def defect_depths(outline_pts: np.ndarray, hull_idx: np.ndarray) -> np.ndarray:
+    """Per hull edge, how far the outline it spans dips inside it (convexity defect depths).
+
+    Computed here rather than with cv2.convexityDefects, which raises when the
+    hull indices are not monotonic (a traced outline that touches itself, as
+    small moons' tips can).
+    """
+    return _defects(outline_pts, hull_idx)[0]
+
+
+def _defects(outline_pts: np.ndarray, hull_idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """(depths, areas) of the convexity defect under each hull edge."""
+    n = len(outline_pts)
+    h = np.unique(hull_idx.ravel())  # sorted: hull vertices in outline order
+    if len(h) < 3:
+        return np.zeros(0), np.zeros(0)
+    seg = (np.searchsorted(h, np.arange(n), side="right") - 1) % len(h)
+    a = outline_pts[h[seg]].astype(np.float64)
+    b = outline_pts[h[(seg + 1) % len(h)]].astype(np.float64)
+    p = outline_pts.astype(np.float64)
+    e = b - a
+    cross = np.abs(e[:, 0] * (p[:, 1] - a[:, 1]) - e[:, 1] * (p[:, 0] - a[:, 0]))
+    depth = cross / np.maximum(np.hypot(e[:, 0], e[:, 1]), 1e-12)
+    depths = np.zeros(len(h))
+    np.maximum.at(depths, seg, depth)
+    # The area between each hull edge and the outline under it: the shoelace sum
+    # of the outline's steps from one hull vertex to the next, closed by the edge.
+    q = np.roll(p, -1, axis=0)
+    step = p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]
+    sums = np.zeros(len(h))
+    np.add.at(sums, seg, step)
+    ha, hb = p[h], p[np.roll(h, -1)]
+    closing = hb[:, 0] * ha[:, 1] - ha[:, 0] * hb[:, 1]
+    areas = np.abs(sums + closing) / 2
+    return depths, areas
+
+
+def _corner_fits(hull: np.ndarray) -> tuple[list[float], np.ndarray | None]:
+    """Area excess of the enclosing k-gons (CORNER_COUNTS), and the 4-gon itself."""
+    # A light simplification first: approxPolyN is quadratic in the vertex count,
+    # and hull vertices closer than a tenth of a pixel to a chord change nothing.
+    poly = cv2.approxPolyDP(hull.reshape(-1, 1, 2), 0.1, True)
+    base = max(abs(cv2.contourArea(poly)), 1e-9)
+    excess: list[float] = []
+    quad = None
+    for k in CORNER_COUNTS:
+        if len(poly) <= k:
+            fit = poly.reshape(-1, 2)
+        else:
+            fit = cv2.approxPolyN(poly, k).reshape(-1, 2)
+        grown = abs(cv2.contourArea(fit)) / base - 1.0
+        # A k-gon smaller than the hull is a failed contraction (parallel sides
+        # never meet): no such k-gon. The cap: near-parallel sides that do meet
+        # can shoot a vertex far away.
+        excess.append(MAX_EXCESS if grown < -0.01 else min(MAX_EXCESS, max(0.0, grown)))
+        if k == 4 and len(fit) == 4:
+            quad = fit
+    return excess, quad
+
+
+def _quad_angles(quad: np.ndarray | None) -> tuple[float, float, float]:
+    """(parallel_min, parallel_max, corner_skew) of a 4-gon, in degrees."""
+    if quad is None or len(quad) != 4:
+        return (90.0, 90.0, 90.0)
+    q = quad.astype(np.float64)
+    sides = np.roll(q, -1, axis=0) - q
+    ang = np.degrees(np.arctan2(sides[:, 1], sides[:, 0]))
+
+    def between(a: float, b: float) -> float:
+        d = abs((a - b) % 180.0)
+        return min(d, 180.0 - d)  # lines, not directions
+
+    pa, pb = between(ang[0], ang[2]), between(ang[1], ang[3])
+    skew = max(abs(90.0 - between(ang[i], ang[(i + 1) % 4])) for i in range(4))
+    return (min(pa, pb), max(pa, pb), skew)
+
+
+def _hull_roundness(hull: np.ndarray, cx: float, cy: float) -> float:
+    """Nearest over farthest distance from the centroid to the convex hull.
+
+    The hull, not the outline, so that notches (heart, moon) do not make it
+    jitter; for convex shapes the two are the same.
+    """
+    p0 = hull - (cx, cy)
+    seg = np.concatenate([p0[1:], p0[:1]]) - p0
+    t = np.clip(-(p0 * seg).sum(1) / np.maximum((seg * seg).sum(1), 1e-12), 0.0, 1.0)
+    nearest = np.hypot(*(p0 + t[:, None] * seg).T).min()
+    farthest = np.hypot(p0[:, 0], p0[:, 1]).max()
+    return float(nearest / farthest) if farthest > 0 else 1.0
+
+
+_RAYS = 128  # 16 samples per period of the 8th harmonic
+_RAY_ANGLES = 2 * np.pi * np.arange(_RAYS) / _RAYS
+_RAY_DX, _RAY_DY = np.cos(_RAY_ANGLES), np.sin(_RAY_ANGLES)
+
+
+def _hull_harmonics(hull: np.ndarray, cx: float, cy: float) -> tuple[float, ...]:
+    """Amplitudes of HARMONICS in the hull's radius-against-angle profile.
+
+    The profile is sampled on _RAYS equal angles and divided by its mean, so
+    the amplitudes are invariant to scale, and (being magnitudes) to rotation.
+    A regular n-gon has energy only at multiples of n.
+    """
+    p = hull - (cx, cy)
+    ang = np.arctan2(p[:, 1], p[:, 0]) % (2 * np.pi)
+    order = np.argsort(ang, kind="stable")
+    p, ang = p[order], ang[order]
+    # The centroid is inside the hull, so the hull is star-shaped about it and each
+    # ray crosses the edge between the two vertices whose angles bracket it.
+    j = np.searchsorted(ang, _RAY_ANGLES, side="right") % len(p)
+    a, b = p[j - 1], p[j]
+    e = b - a
+    den = _RAY_DX * e[:, 1] - _RAY_DY * e[:, 0]
+    num = a[:, 0] * e[:, 1] - a[:, 1] * e[:, 0]
+    safe = np.abs(den) > 1e-12
+    r = np.where(safe, num / np.where(safe, den, 1.0), np.hypot(a[:, 0], a[:, 1]))
+    r = r / r.mean()
+    spectrum = np.abs(np.fft.rfft(r)) * (2.0 / _RAYS)
+    return tuple(float(spectrum[k]) for k in HARMONICS)
