@@ -45,8 +45,10 @@ SAMPLES = 8
 MEDIAN_WINDOW = 11
 #: Blocks this far (largest channel difference, levels) from a guess hold a shape.
 INLIER_LEVELS = 12.0
-#: A fitted field whose blocks all lie within this of one color is taken as flat.
+#: A fitted field whose blocks all lie within this of one color is taken as flat,
+#: and so is a picture where FLAT_SHARE of the blocks lie this close to their median.
 FLAT_LEVELS = 1.0
+FLAT_SHARE = 0.6
 #: Gaussian factor turning a median absolute deviation into a standard deviation.
 _MAD_TO_SIGMA = 1.4826
 
@@ -91,14 +93,17 @@ def estimate(bgr: np.ndarray) -> Background:
     gh, gw = -(-h // block), -(-w // block)
     # The sample grid: SAMPLES x SAMPLES pixels per block; edge blocks repeat the border.
     sub = bgr[step // 2 :: step, step // 2 :: step]
-    sub = cv2.copyMakeBorder(
-        sub, 0, gh * SAMPLES - sub.shape[0], 0, gw * SAMPLES - sub.shape[1], cv2.BORDER_REPLICATE
-    )
+    pad_y, pad_x = gh * SAMPLES - sub.shape[0], gw * SAMPLES - sub.shape[1]
+    if pad_y or pad_x:
+        sub = cv2.copyMakeBorder(sub, 0, pad_y, 0, pad_x, cv2.BORDER_REPLICATE)
     cells = sub.reshape(gh, SAMPLES, gw, SAMPLES, 3).transpose(0, 2, 4, 1, 3)
-    cells = cells.reshape(gh, gw, 3, SAMPLES * SAMPLES)
-    k = SAMPLES * SAMPLES // 2
-    part = np.partition(cells, (k - 1, k), axis=-1)
-    med = (part[..., k - 1].astype(np.float32) + part[..., k]) / 2  # (gh, gw, 3)
+    cells = np.sort(cells.reshape(gh, gw, 3, SAMPLES * SAMPLES), axis=-1)
+    n = SAMPLES * SAMPLES
+    med = (cells[..., n // 2 - 1].astype(np.float32) + cells[..., n // 2]) / 2  # (gh, gw, 3)
+    # One-sigma half-widths (16th and 84th percentiles) of every block, for the noise.
+    lo = med - cells[..., round(0.1587 * (n - 1))]
+    hi = cells[..., round(0.8413 * (n - 1))] - med
+    halfwidth = np.maximum(lo, hi)
 
     window = min(MEDIAN_WINDOW, 2 * ((min(gh, gw) - 1) // 2) + 1)
     guess = med
@@ -109,10 +114,10 @@ def estimate(bgr: np.ndarray) -> Background:
         inliers = np.ones((gh, gw), dtype=bool)
 
     ref = np.median(med[inliers], axis=0)
-    near = np.abs(med - ref).max(axis=2) <= INLIER_LEVELS / 3
-    if near.sum() >= 0.8 * inliers.sum() and np.ptp(med[near], axis=0).max() <= FLAT_LEVELS:
+    near = np.abs(med - ref).max(axis=2) <= FLAT_LEVELS
+    if near.mean() >= FLAT_SHARE:
         # One color to within a level: no fit needed (the project's own renders land here).
-        return Background(_triple(ref), None, block, _noise(cells, near), float(near.mean()), 0.0)
+        return Background(_triple(ref), None, block, _noise(halfwidth, near), float(near.mean()), 0.0)
 
     yy, xx = np.mgrid[0:gh, 0:gw].astype(np.float64)
     u, v = (xx + 0.5) / gw - 0.5, (yy + 0.5) / gh - 0.5
@@ -141,7 +146,7 @@ def estimate(bgr: np.ndarray) -> Background:
     field = field + smooth / np.maximum(weight, 1e-6)[..., None] * fade
 
     misfit = float(np.median(np.abs(med - field).max(axis=2)[inliers]))
-    noise = _noise(cells, inliers)
+    noise = _noise(halfwidth, inliers)
     reference = np.percentile(field[inliers], 95, axis=0)
     if np.ptp(field[inliers], axis=0).max() <= FLAT_LEVELS:
         ref = np.median(med[inliers], axis=0)
@@ -149,7 +154,7 @@ def estimate(bgr: np.ndarray) -> Background:
     return Background(_triple(reference), field, block, noise, float(inliers.mean()), misfit)
 
 
-def _noise(cells: np.ndarray, inliers: np.ndarray) -> float:
+def _noise(spread: np.ndarray, inliers: np.ndarray) -> float:
     """Noise sigma of the background blocks (see the module docstring).
 
     Each block's spread is the wider of its two half-widths (median to the 16th
@@ -159,9 +164,7 @@ def _noise(cells: np.ndarray, inliers: np.ndarray) -> float:
     """
     if not inliers.any():
         return 0.0
-    q = np.percentile(cells[inliers], (15.87, 50.0, 84.13), axis=-1)  # (3, k, 3)
-    half = np.maximum(q[1] - q[0], q[2] - q[1])  # (k, 3)
-    return float(np.median(half, axis=0).max())
+    return float(np.median(spread[inliers], axis=0).max())
 
 
 def _triple(v: np.ndarray) -> tuple[float, float, float]:

@@ -91,18 +91,24 @@ DENT_PIXELS = 2.0
 NOTCH_SHARPNESS = 0.15
 
 
-def notch_features(outline: Outline) -> tuple[float, float]:
+def notch_features(outline: Outline, contact: np.ndarray | None = None) -> tuple[float, float]:
     """(concavities, notch_area) of an outline (see the module docstring).
 
     Measured on the outline simplified to within SMOOTH_PIXELS: a staircase
-    or a wavy anti-aliased edge becomes straight, a notch stays.
+    or a wavy anti-aliased edge becomes straight, a notch stays. Where the
+    shape touches another (`contact`, a ROI mask), its outline is the other's
+    edge: a dip whose deepest point is there is not a notch of this shape.
     """
     simple = cv2.approxPolyDP(outline.points.reshape(-1, 1, 2), SMOOTH_PIXELS, True)
     pts = simple.reshape(-1, 2)
     if len(pts) < 4:
         return 0.0, 0.0
     idx = cv2.convexHull(simple, returnPoints=False).ravel()
-    depths, areas = _defects(pts, idx)
+    depths, areas, deepest = _defects(pts, idx)
+    if contact is not None and len(depths):
+        r = np.clip(np.rint(deepest[:, 1]).astype(int), 0, contact.shape[0] - 1)
+        c = np.clip(np.rint(deepest[:, 0]).astype(int), 0, contact.shape[1] - 1)
+        depths = np.where(contact[r, c] > 0, 0.0, depths)
     hull_area = outline.hull_area
     return float(notches(depths, areas, hull_area)), float(areas.max(initial=0.0)) / hull_area
 
@@ -145,9 +151,17 @@ def trace(alpha: np.ndarray) -> Outline | None:
 
 
 def describe(
-    outline: Outline | None, m: dict[str, float], cx: float, cy: float
+    outline: Outline | None,
+    m: dict[str, float],
+    cx: float,
+    cy: float,
+    notch: tuple[float, float] | None = None,
 ) -> tuple[float, ...]:
-    """The descriptor (SHAPE_FEATURES) of an outline and its coverage moments."""
+    """The descriptor (SHAPE_FEATURES) of an outline and its coverage moments.
+
+    `notch` is what `notch_features` gives for the outline, when the caller
+    has it already (it may know where the shape touches others).
+    """
     if outline is None:
         return (1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0) + (0.0,) * 9
     pts, idx = outline.points, outline.hull_idx
@@ -161,7 +175,7 @@ def describe(
 
     depths = defect_depths(pts, idx)
     defect = (float(depths.max()) if depths.size else 0.0) / math.sqrt(hull_area)
-    concavities, notch_area = notch_features(outline)
+    concavities, notch_area = notch if notch is not None else notch_features(outline)
 
     (_, _), (bw, bh), _ = cv2.minAreaRect(hull)  # the hull gives the same, faster
     box_fill = area / max(bw * bh, 1e-9)
@@ -197,34 +211,42 @@ def defect_depths(outline_pts: np.ndarray, hull_idx: np.ndarray) -> np.ndarray:
     hull indices are not monotonic (a traced outline that touches itself, as
     small moons' tips can).
     """
-    return _defects(outline_pts, hull_idx)[0]
+    return _defects(outline_pts, hull_idx, areas=False)[0]
 
 
-def _defects(outline_pts: np.ndarray, hull_idx: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """(depths, areas) of the convexity defect under each hull edge."""
-    n = len(outline_pts)
-    h = np.unique(hull_idx.ravel())  # sorted: hull vertices in outline order
+def _defects(
+    outline_pts: np.ndarray, hull_idx: np.ndarray, areas: bool = True
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(depths, areas, deepest points) of the convexity defect under each hull edge."""
+    h = np.sort(hull_idx.ravel())  # hull vertices in outline order
     if len(h) < 3:
-        return np.zeros(0), np.zeros(0)
-    seg = (np.searchsorted(h, np.arange(n), side="right") - 1) % len(h)
-    a = outline_pts[h[seg]].astype(np.float64)
-    b = outline_pts[h[(seg + 1) % len(h)]].astype(np.float64)
-    p = outline_pts.astype(np.float64)
-    e = b - a
-    cross = np.abs(e[:, 0] * (p[:, 1] - a[:, 1]) - e[:, 1] * (p[:, 0] - a[:, 0]))
-    depth = cross / np.maximum(np.hypot(e[:, 0], e[:, 1]), 1e-12)
-    depths = np.zeros(len(h))
-    np.maximum.at(depths, seg, depth)
+        return np.zeros(0), np.zeros(0), np.zeros((0, 2))
+    # Start the outline at the first hull vertex, so that each hull edge spans
+    # one run of consecutive points (reduceat instead of scattered updates).
+    p = np.roll(outline_pts.astype(np.float64), -int(h[0]), axis=0)
+    starts = h - h[0]
+    a = p[starts]
+    e = np.roll(a, -1, axis=0) - a
+    n = len(p)
+    seg = np.repeat(np.arange(len(h)), np.diff(np.append(starts, n)))
+    ea, aa = e[seg], a[seg]
+    cross = np.abs(ea[:, 0] * (p[:, 1] - aa[:, 1]) - ea[:, 1] * (p[:, 0] - aa[:, 0]))
+    depth = cross / np.maximum(np.hypot(ea[:, 0], ea[:, 1]), 1e-12)
+    depths = np.maximum.reduceat(depth, starts)
+    if not areas:
+        return depths, np.zeros(0), np.zeros((0, 2))
+    # The deepest point of each run: where the run's depth equals its maximum.
+    hit = np.nonzero(depth == depths[seg])[0]
+    first = np.unique(seg[hit], return_index=True)[1]
+    deepest = p[hit[first]]
     # The area between each hull edge and the outline under it: the shoelace sum
     # of the outline's steps from one hull vertex to the next, closed by the edge.
     q = np.roll(p, -1, axis=0)
     step = p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1]
-    sums = np.zeros(len(h))
-    np.add.at(sums, seg, step)
-    ha, hb = p[h], p[np.roll(h, -1)]
-    closing = hb[:, 0] * ha[:, 1] - ha[:, 0] * hb[:, 1]
-    areas = np.abs(sums + closing) / 2
-    return depths, areas
+    sums = np.add.reduceat(step, starts)
+    b = np.roll(a, -1, axis=0)
+    closing = b[:, 0] * a[:, 1] - a[:, 0] * b[:, 1]
+    return depths, np.abs(sums + closing) / 2, deepest
 
 
 def _corner_fits(hull: np.ndarray) -> tuple[list[float], np.ndarray | None]:
@@ -257,14 +279,12 @@ def _quad_angles(quad: np.ndarray | None) -> tuple[float, float, float]:
     q = quad.astype(np.float64)
     sides = np.roll(q, -1, axis=0) - q
     ang = np.degrees(np.arctan2(sides[:, 1], sides[:, 0]))
-
-    def between(a: float, b: float) -> float:
-        d = abs((a - b) % 180.0)
-        return min(d, 180.0 - d)  # lines, not directions
-
-    pa, pb = between(ang[0], ang[2]), between(ang[1], ang[3])
-    skew = max(abs(90.0 - between(ang[i], ang[(i + 1) % 4])) for i in range(4))
-    return (min(pa, pb), max(pa, pb), skew)
+    # Angles between lines (not directions), in 0..90: opposite sides, then neighbours.
+    opp = np.abs((ang[:2] - ang[2:]) % 180.0)
+    opp = np.minimum(opp, 180.0 - opp)
+    nb = np.abs((ang - np.roll(ang, -1)) % 180.0)
+    nb = np.minimum(nb, 180.0 - nb)
+    return (float(opp.min()), float(opp.max()), float(np.abs(90.0 - nb).max()))
 
 
 def _hull_roundness(hull: np.ndarray, cx: float, cy: float) -> float:

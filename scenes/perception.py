@@ -49,6 +49,7 @@ from curiobot.scenes.descriptor import (
     SHAPE_FEATURES,
     Outline,
     describe,
+    notch_features,
     trace,
 )
 from curiobot.scenes.model import (
@@ -116,6 +117,8 @@ MIN_IMAGE_SIDE = 8
 ALIASED_SHARE = 0.3
 #: ...by a Gaussian of this sigma (px).
 UNALIAS_SIGMA = 0.6
+#: Only blobs with two notches and less solid than this can be touching shapes.
+NECK_SOLIDITY = 0.97
 #: Two same-color parts of a blob are separate shapes when the neck between
 #: them is narrower than this fraction of the smaller part's inscribed width...
 NECK_SPLIT = 0.5
@@ -123,8 +126,11 @@ NECK_SPLIT = 0.5
 NECK_UNCERTAIN = 0.62
 #: Colors a person tells apart inside one blob are at least this far apart (CIE76).
 DISTINCT_COLORS = 15.0
-#: A color part must hold at least this fraction of a blob's interior.
+#: A color part holds at least MIN_PIXELS interior pixels, and in a small blob
+#: this fraction of its interior.
 COLOR_PART_SHARE = 0.12
+#: The most colors one blob of touching shapes is split into.
+MAX_COLOR_PARTS = 6
 #: The interior of a flat shape is within this many levels of its median
 #: (largest channel), or this many noise sigmas.
 FLAT_LEVELS = 14.0
@@ -350,24 +356,26 @@ class _Perceiver:
         specks = 0
         textured = 0.0
         fg = 0.0
-        if n > 1:
-            from scipy import ndimage
-
-            peaks = ndimage.maximum(self.contrast, labels, np.arange(1, n))
-            middles = ndimage.median(self.contrast, labels, np.arange(1, n)) if ringing else None
+        # Specks: too small to be shapes, but counted when clearly visible. Only
+        # their boxes are looked at, so that a picture of a few shapes stays cheap.
+        small = np.nonzero(stats[1:, cv2.CC_STAT_AREA] < MIN_PIXELS)[0] + 1
+        for k in small[:MAX_SPECKS * 4]:
+            x, y, bw, bh = (int(v) for v in stats[k, :4])
+            box = self.contrast[y : y + bh, x : x + bw][labels[y : y + bh, x : x + bw] == k]
+            specks += int(box.max()) >= 2 * MIN_CONTRAST
+        specks += max(0, len(small) - MAX_SPECKS * 4)
         for k in range(1, n):
             area = int(stats[k, cv2.CC_STAT_AREA])
             if area < MIN_PIXELS:
-                if peaks[k - 1] >= 2 * MIN_CONTRAST:
-                    specks += 1
                 continue
-            if peaks[k - 1] < MIN_CONTRAST:
+            x, y, bw, bh = (int(v) for v in stats[k, :4])
+            own = labels[y : y + bh, x : x + bw] == k
+            values = self.contrast[y : y + bh, x : x + bw][own]
+            if int(values.max()) < MIN_CONTRAST:
                 continue
-            if ringing and middles[k - 1] <= RINGING_MARGIN * ringing:
-                x, y = int(stats[k, cv2.CC_STAT_LEFT]), int(stats[k, cv2.CC_STAT_TOP])
-                box = near_strong[y : y + stats[k, cv2.CC_STAT_HEIGHT], x : x + stats[k, cv2.CC_STAT_WIDTH]]
-                own = labels[y : y + box.shape[0], x : x + box.shape[1]] == k
-                if box[own].any():
+            if ringing and near_strong is not None:
+                middle = float(np.partition(values, len(values) // 2)[len(values) // 2])
+                if middle <= RINGING_MARGIN * ringing and near_strong[y : y + bh, x : x + bw][own].any():
                     continue  # as faint as the ringing beside a strong edge: ringing
             got, tex = self._component(k, stats[k])
             objects += got
@@ -466,7 +474,7 @@ class _Roi:
         color = np.median(samples, axis=0)
         dev = np.abs(samples.astype(np.float32) - color.astype(np.float32)).max(axis=1)
         flat = max(FLAT_LEVELS, FLAT_SIGMAS * self.per.noise)
-        if len(dev) < 8 or np.percentile(dev, 90) <= flat:
+        if len(dev) < 8 or _quantile(dev, 0.9) <= flat:
             return [(self.own, color)], False
         clusters = _color_clusters(samples, flat)
         textured = float(np.median(_nearest_deviation(samples, clusters))) > TEXTURE_LEVELS
@@ -515,6 +523,8 @@ class _Roi:
         for r in rivals:
             blocked |= r
         region = cv2.dilate(part, _KERNEL) & (1 - blocked)
+        # Where this part touches another shape (a rival color part).
+        self.contact = cv2.dilate(sum(rivals, np.zeros_like(part)), _KERNEL, iterations=2) if rivals else None
         alpha = np.clip(self.contrast.astype(np.float32) / depth, 0.0, 1.0) * region
         half = (alpha >= 0.5).astype(np.uint8)
         n, lab, stats, _ = cv2.connectedComponentsWithStats(half, connectivity=8)
@@ -530,26 +540,34 @@ class _Roi:
             out += self._measure_piece(alpha * reg, color, depth)
         return out
 
-    def _measure_piece(self, alpha: np.ndarray, color: np.ndarray, depth: float) -> list[_Measured]:
+    def _measure_piece(
+        self, alpha: np.ndarray, color: np.ndarray, depth: float, split: bool = True
+    ) -> list[_Measured]:
         m = cv2.moments(alpha)
         if m["m00"] <= 0:
             return []
         outline = trace(_unalias(alpha))
-        if outline is not None and _may_hold_several(outline):
+        notch = notch_features(outline, self.contact) if outline is not None else (0.0, 0.0)
+        if (
+            split
+            and outline is not None
+            and notch[0] >= 2
+            and outline.area < NECK_SOLIDITY * outline.hull_area
+        ):
             parts, uncertain = _neck_split(outline)
             if len(parts) > 1:
                 out: list[_Measured] = []
                 for p in parts:
                     a = alpha * p
                     if cv2.countNonZero((a >= 0.5).astype(np.uint8)) >= MIN_PIXELS // 2:
-                        out += self._measure_piece(a, color, depth)
+                        out += self._measure_piece(a, color, depth, split=False)
                 return out
         else:
             uncertain = False
         if m["m00"] < MIN_PIXELS / 2:
             return []
         cx, cy = m["m10"] / m["m00"], m["m01"] / m["m00"]
-        desc = describe(outline, m, cx, cy)
+        desc = describe(outline, m, cx, cy, notch)
         bgr = (float(color[0]), float(color[1]), float(color[2]))
         return [_Measured(cx + self.x0, cy + self.y0, bgr, desc, float(m["m00"]), uncertain)]
 
@@ -575,34 +593,44 @@ def _unalias(alpha: np.ndarray) -> np.ndarray:
 def _color_clusters(samples: np.ndarray, flat: float) -> np.ndarray:
     """Distinct colors among a blob's interior samples (BGR rows), largest first.
 
-    k-means with k = 2..4, keeping clusters that hold COLOR_PART_SHARE of the
-    samples and lie DISTINCT_COLORS apart in CIELAB (closer ones are one color
-    with shading, JPEG blocks or an anti-aliased seam).
+    k-means with k = 2, 3, ... until every sample is within `flat` of a
+    center (90th percentile), keeping clusters of at least MIN_PIXELS samples
+    (and COLOR_PART_SHARE of a small blob) that lie DISTINCT_COLORS apart in
+    CIELAB: closer ones are one color with shading, JPEG blocks or a seam.
     """
     data = samples.reshape(-1, 3).astype(np.float32)
-    if len(data) > 1500:
-        data = data[np.linspace(0, len(data) - 1, 1500).astype(int)]
+    weight = 1.0
+    if len(data) > 3000:
+        weight = len(data) / 3000
+        data = data[np.linspace(0, len(data) - 1, 3000).astype(int)]
     best = np.median(data, axis=0)[None]
     criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 20, 0.5)
-    for k in (2, 3, 4):
+    least = max(MIN_PIXELS / weight, COLOR_PART_SHARE * min(len(data), 200))
+    for k in range(2, MAX_COLOR_PARTS + 1):
         if len(data) < 4 * k:
             break
         cv2.setRNGSeed(k)  # the same picture always gives the same clusters
         _, lab, centers = cv2.kmeans(data, k, None, criteria, 3, cv2.KMEANS_PP_CENTERS)
         lab = lab.ravel()
-        keep = []
-        for j in np.argsort(-np.bincount(lab, minlength=k)):
-            share = float((lab == j).mean())
-            if share < COLOR_PART_SHARE:
+        counts = np.bincount(lab, minlength=k)
+        keep: list[np.ndarray] = []
+        for j in np.argsort(-counts):
+            if counts[j] < least:
                 continue
             c = np.median(data[lab == j], axis=0)
             if all(delta_e(_lab1(c), _lab1(o)) >= DISTINCT_COLORS for o in keep):
                 keep.append(c)
-        best = np.array(keep) if len(keep) > len(best) else best
-        dev = _nearest_deviation(data, np.array(keep))
-        if np.percentile(dev, 90) <= flat:
+        if len(keep) > len(best):
+            best = np.array(keep)
+        if _quantile(_nearest_deviation(data, centers), 0.9) <= flat:
             break
     return best
+
+
+def _quantile(values: np.ndarray, q: float) -> float:
+    """A quantile by partial sort (np.percentile sorts everything)."""
+    k = min(len(values) - 1, int(q * len(values)))
+    return float(np.partition(values, k)[k])
 
 
 def _lab1(bgr: np.ndarray) -> np.ndarray:
@@ -615,23 +643,15 @@ def _nearest_deviation(samples: np.ndarray, centers: np.ndarray) -> np.ndarray:
     return d.max(axis=2).min(axis=1)
 
 
-def _may_hold_several(outline: Outline) -> bool:
-    """Only blobs with two or more notches can be touching shapes: a cheap test first."""
-    from curiobot.scenes.descriptor import notch_features
-
-    if outline.area > 0.97 * outline.hull_area:
-        return False
-    return notch_features(outline)[0] >= 2
-
-
 def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
     """Split a blob at necks of its distance transform (see NECK_SPLIT).
 
     Returns the parts as ROI-resolution masks (uint8) and whether a neck was
     nearly, but not quite, narrow enough to split at (then one part).
     """
-    f = OUTLINE_UPSAMPLE
-    mask = outline.mask
+    # At twice the ROI's resolution: fine enough for necks, a quarter of the work.
+    f = OUTLINE_UPSAMPLE // 2
+    mask = np.ascontiguousarray(outline.mask[1::2, 1::2])
     dist = cv2.distanceTransform(mask, cv2.DIST_L2, 5)
     peak = cv2.dilate(dist, np.ones((5, 5), np.uint8))
     cand = np.argwhere((dist >= peak) & (dist >= 2.0 * f))
@@ -640,28 +660,35 @@ def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
     heights = dist[cand[:, 0], cand[:, 1]]
     order = np.argsort(-heights, kind="stable")
     kept: list[tuple[int, int, float]] = []
+    seen: list[tuple[int, int, float]] = []
     uncertain = False
+    levels: dict[int, np.ndarray] = {}
+
+    def labels_at(level: float) -> np.ndarray:
+        key = int(level)  # whole upsampled pixels: close levels share one labelling
+        if key not in levels:
+            _, levels[key] = cv2.connectedComponents((dist >= key).astype(np.uint8), connectivity=8)
+        return levels[key]
+
     for i in order:
         y, x = int(cand[i, 0]), int(cand[i, 1])
         r = float(heights[i])
-        # Inside a kept part's inscribed disc: the same part.
-        if any((y - ky) ** 2 + (x - kx) ** 2 <= (kr + r) ** 2 * 0.5 for ky, kx, kr in kept):
+        # Within the inscribed disc of a higher maximum: the same part.
+        if any((y - sy) ** 2 + (x - sx) ** 2 <= sr * sr for sy, sx, sr in seen):
             continue
+        seen.append((y, x, r))
         if not kept:
             kept.append((y, x, r))
             continue
-        _, lab = cv2.connectedComponents((dist >= NECK_SPLIT * r).astype(np.uint8), connectivity=8)
-        mine = lab[y, x]
-        if all(lab[ky, kx] != mine for ky, kx, _ in kept):
+        lab = labels_at(NECK_SPLIT * r)
+        if all(lab[ky, kx] != lab[y, x] for ky, kx, _ in kept):
             kept.append((y, x, r))
+            if len(kept) >= 8:
+                break
             continue
-        _, lab_u = cv2.connectedComponents(
-            (dist >= NECK_UNCERTAIN * r).astype(np.uint8), connectivity=8
-        )
-        if all(lab_u[ky, kx] != lab_u[y, x] for ky, kx, _ in kept):
+        lab = labels_at(NECK_UNCERTAIN * r)
+        if all(lab[ky, kx] != lab[y, x] for ky, kx, _ in kept):
             uncertain = True
-        if len(kept) >= 8:
-            break
     h, w = mask.shape[0] // f, mask.shape[1] // f
     if len(kept) < 2:
         return [np.ones((h, w), np.uint8)], uncertain
