@@ -48,13 +48,19 @@ def main() -> None:
     scene = scene_for_seed(30, 0)
     image = render(scene)
     print(f"render   30 objects   640x480  : {median_ms(lambda: render(scene), args.repeat)}")
-    print(f"perceive 30 objects   640x480  : {median_ms(lambda: perceive(image), args.repeat)}"
-          "  (target 20 ms)")
+    print(
+        f"perceive 30 objects   640x480  : {median_ms(lambda: perceive(image), args.repeat)}"
+        "  (target 20 ms)"
+    )
     hd = render(scene_for_seed(60, 0, width=1920, height=1080))
-    print(f"perceive 60 objects  1920x1080 : {median_ms(lambda: perceive(hd), few)}  (target 150 ms)")
+    print(
+        f"perceive 60 objects  1920x1080 : {median_ms(lambda: perceive(hd), few)}  (target 150 ms)"
+    )
     for m in (100, 300):
         big = render(scene_for_seed(m, 0, width=1280, height=960))
-        print(f"perceive {m:3d} objects 1280x960  : {median_ms(lambda big=big: perceive(big), few)}")
+        print(
+            f"perceive {m:3d} objects 1280x960  : {median_ms(lambda big=big: perceive(big), few)}"
+        )
     import foreign_drawer
 
     for condition in ("clean", "noise", "gradient", "large"):

@@ -80,14 +80,18 @@ class Background:
             ref = np.array(self.reference, dtype=np.float64)
             return np.broadcast_to(np.rint(ref).astype(np.uint8), (height, width, 3))
         gh, gw = self.blocks.shape[:2]
-        full = cv2.resize(self.blocks, (gw * self.block, gh * self.block), interpolation=cv2.INTER_LINEAR)
-        return np.ascontiguousarray(np.clip(np.rint(full[:height, :width]), 0, 255).astype(np.uint8))
+        full = cv2.resize(
+            self.blocks, (gw * self.block, gh * self.block), interpolation=cv2.INTER_LINEAR
+        )
+        return np.ascontiguousarray(
+            np.clip(np.rint(full[:height, :width]), 0, 255).astype(np.uint8)
+        )
 
 
 def estimate(bgr: np.ndarray) -> Background:
     """Estimate the background of a BGR uint8 picture (see the module docstring)."""
     h, w = bgr.shape[:2]
-    step = max(1, int(math.ceil(max(h, w) / (BLOCKS_ALONG * SAMPLES))))
+    step = max(1, math.ceil(max(h, w) / (BLOCKS_ALONG * SAMPLES)))
     block = max(MIN_BLOCK, step * SAMPLES)
     step = block // SAMPLES
     gh, gw = -(-h // block), -(-w // block)
@@ -117,7 +121,9 @@ def estimate(bgr: np.ndarray) -> Background:
     near = np.abs(med - ref).max(axis=2) <= FLAT_LEVELS
     if near.mean() >= FLAT_SHARE:
         # One color to within a level: no fit needed (the project's own renders land here).
-        return Background(_triple(ref), None, block, _noise(halfwidth, near), float(near.mean()), 0.0)
+        return Background(
+            _triple(ref), None, block, _noise(halfwidth, near), float(near.mean()), 0.0
+        )
 
     yy, xx = np.mgrid[0:gh, 0:gw].astype(np.float64)
     u, v = (xx + 0.5) / gw - 0.5, (yy + 0.5) / gh - 0.5

@@ -10,9 +10,13 @@ number):
 - Corners: the fewest k in 3..8 for which an enclosing k-gon adds at most
   CORNER_EXCESS of the convex hull's area, while the (k-1)-gon adds
   CORNER_JUMP times as much (a true corner makes the excess collapse; a round
-  outline only lets it shrink gradually). None such: the hull is round.
+  outline only lets it shrink gradually). Both allow for the outline's
+  accuracy (OUTLINE_ERROR px, which matters for small shapes). None such: the
+  hull is round.
 - Convex shapes (no notch): round ones are circles, or ovals when elongated
-  (elongation below ROUND_ELONGATION); 3 corners make a triangle, 5 a
+  (elongation below ROUND_ELONGATION), if they are ellipses (ellipticity at
+  least ELLIPSE_MIN); round ones far from an ellipse (below HEART_MAX) are
+  hearts whose notch is below the resolution; 3 corners make a triangle, 5 a
   pentagon, 6 a hexagon, 8 an octagon; 4 corners make a square or rectangle
   (both pairs of sides parallel within PARALLEL_DEGREES, corners within
   RIGHT_DEGREES of square; a square when elongation is at least
@@ -21,8 +25,9 @@ number):
 - Notched shapes: five or more notches make a star (any number of points); four
   make a cross when the hull has 8 corners (two per arm end), a four-pointed
   star when it has 4; two make an arrow when the hull has 4 or 5 corners (tip,
-  barbs, tail); one makes a heart or a moon when the hull is round: a moon when
-  the notch takes a big bite (solidity below MOON_SOLIDITY), a heart otherwise.
+  barbs, tail); one makes a heart or a moon when the hull has curved sides (no
+  k-gon fits within POLYGON_EXCESS): a moon when the notch takes a big bite
+  (solidity below MOON_SOLIDITY), a heart otherwise.
 - Anything else (an L, a 7-gon, a ring, two shapes the splitter kept as one)
   has no category; such shapes are grouped by likeness of their legacy
   features instead (see perception.same_shape).
@@ -39,9 +44,16 @@ CORNER_EXCESS = 0.035
 #: ...and the (k-1)-gon adds at least CORNER_JUMP times as much (a corner that
 #: is cut off costs a lot; one more side on a round outline gains little)...
 CORNER_JUMP = 3.0
-#: ...where an excess below CORNER_FLOOR counts as CORNER_FLOOR: the outline's
-#: own accuracy, about a tenth of a pixel along its length.
+#: ...where an excess below CORNER_FLOOR counts as CORNER_FLOOR.
 CORNER_FLOOR = 0.004
+#: Traced outlines are exact to about this many pixels (anti-aliasing rounds
+#: corners, JPEG and noise move edges); small shapes get that much more slack.
+OUTLINE_ERROR = 0.1
+#: Round outlines at least this elliptical (1 = an ellipse) are circles or ovals...
+ELLIPSE_MIN = 0.975
+#: ...and round, notch-free outlines below this are hearts whose notch is too
+#: small to see (a heart is about 0.92; a pentagon, the nearest polygon, 0.97).
+HEART_MAX = 0.955
 #: Round shapes less elongated than this (minor/major axis) are circles.
 ROUND_ELONGATION = 0.85
 #: Four-cornered shapes at least this elongated are squares (else rectangles).
@@ -50,6 +62,9 @@ SQUARE_ELONGATION = 0.85
 PARALLEL_DEGREES = 8.0
 #: Corners within this many degrees of 90 count as square corners.
 RIGHT_DEGREES = 8.0
+#: A hull is a straight-sided polygon when the k-gon of its corners adds at most
+#: this (an L has a pentagon hull; a heart's lobes leave 0.04 for its 5-gon).
+POLYGON_EXCESS = 0.008
 #: A one-notch round shape is a moon when its area is below this share of its hull.
 MOON_SOLIDITY = 0.8
 
@@ -57,15 +72,27 @@ _INDEX = {name: i for i, name in enumerate(SHAPE_FEATURES)}
 _CONVEX = {3: "triangle", 5: "pentagon", 6: "hexagon", 8: "octagon"}
 
 
+def _blur(desc: tuple[float, ...]) -> float:
+    """What an outline error of OUTLINE_ERROR px all along the hull adds to an excess."""
+    return OUTLINE_ERROR * desc[_INDEX["perimeter"]] / max(desc[_INDEX["size"]], 1e-9)
+
+
 def corners(desc: tuple[float, ...]) -> int:
     """Corners of the convex hull (3..8), or 0 when it is round (see the module docstring)."""
+    slack = _blur(desc)
     previous = float("inf")
     for k in CORNER_COUNTS:
         e = desc[_INDEX[f"excess{k}"]]
-        if e <= CORNER_EXCESS and previous >= CORNER_JUMP * max(e, CORNER_FLOOR):
+        if e <= CORNER_EXCESS + slack and previous >= CORNER_JUMP * max(e, CORNER_FLOOR):
             return k
         previous = e
     return 0
+
+
+def _polygonal(desc: tuple[float, ...]) -> bool:
+    """Whether the hull is a polygon with straight sides: its corners' k-gon fits it closely."""
+    k = corners(desc)
+    return k > 0 and desc[_INDEX[f"excess{k}"]] <= POLYGON_EXCESS + _blur(desc) / 2
 
 
 def category(desc: tuple[float, ...]) -> str | None:
@@ -75,12 +102,15 @@ def category(desc: tuple[float, ...]) -> str | None:
     f = _INDEX
     if desc[f["fill"]] < MIN_FILL:
         return None
-    notches = int(round(desc[f["concavities"]]))
+    notches = round(desc[f["concavities"]])
     k = corners(desc)
     elongation = desc[f["elongation"]]
+    ellipticity = desc[f["ellipticity"]]
     if notches == 0:
         if k == 0:
-            return "circle" if elongation >= ROUND_ELONGATION else "oval"
+            if ellipticity >= ELLIPSE_MIN:
+                return "circle" if elongation >= ROUND_ELONGATION else "oval"
+            return "heart" if ellipticity < HEART_MAX else None
         if k == 4:
             return _quadrilateral(desc)
         return _CONVEX.get(k)
@@ -90,8 +120,10 @@ def category(desc: tuple[float, ...]) -> str | None:
         return {8: "cross", 4: "star"}.get(k)
     if notches == 2:
         return "arrow" if k in (4, 5) else None
-    if notches == 1 and k == 0:
-        return "moon" if desc[f["solidity"]] < MOON_SOLIDITY else "heart"
+    if notches == 1:
+        if desc[f["solidity"]] < MOON_SOLIDITY:
+            return "moon" if not _polygonal(desc) else None
+        return "heart" if not _polygonal(desc) else None
     return None
 
 

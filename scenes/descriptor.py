@@ -34,6 +34,12 @@ Features added for categories:
 - `parallel_min`, `parallel_max` (degrees): how far from parallel the two pairs
   of opposite sides of the enclosing 4-gon are, the better pair first;
   `corner_skew` (degrees): the 4-gon's largest corner deviation from 90.
+- `ellipticity`: 1 / (16 pi^2 I1), I1 the first affine moment invariant of the
+  outline polygon: 1 for an ellipse of any proportions, 0.91 for a square, less for
+  shapes further from an ellipse.
+- `size`: sqrt(hull area) in pixels, and `perimeter`: the hull's perimeter /
+  size. They say how exact the outline can be: a tenth of a pixel of error
+  along the outline adds 0.1 * perimeter / size to every excess.
 """
 
 from __future__ import annotations
@@ -71,6 +77,9 @@ SHAPE_FEATURES: tuple[str, ...] = (
     "parallel_min",
     "parallel_max",
     "corner_skew",
+    "ellipticity",
+    "size",
+    "perimeter",
 )
 #: Harmonics of the hull's radius profile in the legacy descriptor.
 HARMONICS: tuple[int, ...] = (5, 6, 8)
@@ -163,7 +172,15 @@ def describe(
     has it already (it may know where the shape touches others).
     """
     if outline is None:
-        return (1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0) + (0.0,) * 9
+        return (
+            (1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0)
+            + (0.0,) * 9
+            + (
+                1.0,
+                0.0,
+                4.0,
+            )
+        )
     pts, idx = outline.points, outline.hull_idx
     hull = pts[idx]
     area, hull_area = outline.area, outline.hull_area
@@ -187,6 +204,16 @@ def describe(
     # Coverage over the outer outline's area: 1 for a filled shape, less with holes.
     fill = float(m["m00"]) / max(area, 1e-9)
     excess, quad = _corner_fits(hull)
+    # 1 for an ellipse of any proportions, less for anything else: the affine
+    # moment invariant (mu20 mu02 - mu11^2) / m00^4 is smallest, 1 / (16 pi^2),
+    # for ellipses.
+    # Of the traced outline's polygon, not the coverage: a faint rim of ringing
+    # or noise outside the outline would spread the coverage's moments.
+    pm = cv2.moments(pts.reshape(-1, 1, 2))
+    invariant = (pm["mu20"] * pm["mu02"] - pm["mu11"] ** 2) / max(pm["m00"] ** 4, 1e-12)
+    ellipticity = 1.0 / (16 * math.pi**2 * invariant) if invariant > 0 else 0.0
+    size = math.sqrt(hull_area)
+    perimeter = float(cv2.arcLength(hull.reshape(-1, 1, 2), True)) / size
     values = (
         elongation,
         area / hull_area,
@@ -200,6 +227,9 @@ def describe(
         notch_area,
         *excess,
         *_quad_angles(quad),
+        min(ellipticity, 1.5),
+        size,
+        perimeter,
     )
     return tuple(round(float(v), 6) for v in values)
 
@@ -258,10 +288,8 @@ def _corner_fits(hull: np.ndarray) -> tuple[list[float], np.ndarray | None]:
     excess: list[float] = []
     quad = None
     for k in CORNER_COUNTS:
-        if len(poly) <= k:
-            fit = poly.reshape(-1, 2)
-        else:
-            fit = cv2.approxPolyN(poly, k).reshape(-1, 2)
+        fit = poly if len(poly) <= k else cv2.approxPolyN(poly, k)
+        fit = fit.reshape(-1, 2)
         grown = abs(cv2.contourArea(fit)) / base - 1.0
         # A k-gon smaller than the hull is a failed contraction (parallel sides
         # never meet): no such k-gon. The cap: near-parallel sides that do meet

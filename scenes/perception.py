@@ -88,14 +88,17 @@ SMOOTH_NOISE = 2.0
 MAX_NOISE = 24.0
 #: Pixels this far above the paper are strong edges, around which JPEG rings...
 STRONG_LEVELS = 100
-#: ...from this many px outside them to this many (its 8 x 8 blocks)...
+#: ...from this many px outside them to this many (its 16 x 16 blocks of color)...
 RINGING_FROM = 3
-RINGING_REACH = 7
+RINGING_REACH = 15
 #: ...and a faint blob there whose median contrast is at most this many times the
 #: ringing level is ringing.
 RINGING_MARGIN = 1.3
 #: The ringing level is this percentile of the contrast there.
 RINGING_PERCENTILE = 99.5
+#: A background whose blocks stray from the smooth field by more than this
+#: (median, levels) is not plain paper: a photograph's backdrop, a texture.
+MAX_MISFIT = 4.0
 #: Fewer background blocks than this fraction: no plain background.
 MIN_BACKGROUND = 0.25
 #: Components with fewer pixels are specks, not objects.
@@ -324,6 +327,11 @@ class _Perceiver:
                 "the picture does not look like flat shapes on plain paper "
                 f"(only {100 * bg.coverage:.0f}% of it reads as a plain background)"
             )
+        if bg.misfit > MAX_MISFIT:
+            raise SceneError(
+                "the picture does not look like flat shapes on plain paper "
+                f"(its background changes by {bg.misfit:.0f} levels from place to place)"
+            )
         if bg.noise > MAX_NOISE:
             raise SceneError(
                 "the picture does not look like flat shapes on plain paper "
@@ -359,7 +367,7 @@ class _Perceiver:
         # Specks: too small to be shapes, but counted when clearly visible. Only
         # their boxes are looked at, so that a picture of a few shapes stays cheap.
         small = np.nonzero(stats[1:, cv2.CC_STAT_AREA] < MIN_PIXELS)[0] + 1
-        for k in small[:MAX_SPECKS * 4]:
+        for k in small[: MAX_SPECKS * 4]:
             x, y, bw, bh = (int(v) for v in stats[k, :4])
             box = self.contrast[y : y + bh, x : x + bw][labels[y : y + bh, x : x + bw] == k]
             specks += int(box.max()) >= 2 * MIN_CONTRAST
@@ -375,7 +383,10 @@ class _Perceiver:
                 continue
             if ringing and near_strong is not None:
                 middle = float(np.partition(values, len(values) // 2)[len(values) // 2])
-                if middle <= RINGING_MARGIN * ringing and near_strong[y : y + bh, x : x + bw][own].any():
+                if (
+                    middle <= RINGING_MARGIN * ringing
+                    and near_strong[y : y + bh, x : x + bw][own].any()
+                ):
                     continue  # as faint as the ringing beside a strong edge: ringing
             got, tex = self._component(k, stats[k])
             objects += got
@@ -403,7 +414,8 @@ class _Perceiver:
     def _ringing(self) -> tuple[float, np.ndarray | None]:
         """How strong the ringing beside strong edges is (levels), and where it can be.
 
-        JPEG compression rings around strong edges, within its 8 x 8 blocks,
+        JPEG compression rings around strong edges, within its blocks (8 x 8
+        for brightness, 16 x 16 for subsampled color),
         with an amplitude in proportion to the edge. The level is the 95th
         percentile of contrast RINGING_FROM..RINGING_REACH px outside strong
         pixels (STRONG_LEVELS); on a clean picture it is 0.
@@ -413,7 +425,9 @@ class _Perceiver:
             return 0.0, None
         reach = cv2.getStructuringElement(cv2.MORPH_RECT, (2 * RINGING_REACH + 1,) * 2)
         near = cv2.dilate(strong, reach)
-        inner = cv2.dilate(strong, cv2.getStructuringElement(cv2.MORPH_RECT, (2 * RINGING_FROM + 1,) * 2))
+        inner = cv2.dilate(
+            strong, cv2.getStructuringElement(cv2.MORPH_RECT, (2 * RINGING_FROM + 1,) * 2)
+        )
         band = (near > 0) & (inner == 0)
         vals = self.contrast[band]
         if vals.size < 50:
@@ -524,7 +538,9 @@ class _Roi:
             blocked |= r
         region = cv2.dilate(part, _KERNEL) & (1 - blocked)
         # Where this part touches another shape (a rival color part).
-        self.contact = cv2.dilate(sum(rivals, np.zeros_like(part)), _KERNEL, iterations=2) if rivals else None
+        self.contact = (
+            cv2.dilate(sum(rivals, np.zeros_like(part)), _KERNEL, iterations=2) if rivals else None
+        )
         alpha = np.clip(self.contrast.astype(np.float32) / depth, 0.0, 1.0) * region
         half = (alpha >= 0.5).astype(np.uint8)
         n, lab, stats, _ = cv2.connectedComponentsWithStats(half, connectivity=8)
@@ -536,7 +552,9 @@ class _Roi:
             piece = (lab == j).astype(np.uint8)
             rest = ((lab != j) & (lab != 0)).astype(np.uint8)
             # A piece keeps its faint rim, never a neighbour's pixels.
-            reg = cv2.dilate(piece, _KERNEL, iterations=2) & region & (1 - cv2.dilate(rest, _KERNEL))
+            reg = (
+                cv2.dilate(piece, _KERNEL, iterations=2) & region & (1 - cv2.dilate(rest, _KERNEL))
+            )
             out += self._measure_piece(alpha * reg, color, depth)
         return out
 
@@ -692,19 +710,25 @@ def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
     h, w = mask.shape[0] // f, mask.shape[1] // f
     if len(kept) < 2:
         return [np.ones((h, w), np.uint8)], uncertain
-    markers = np.zeros(mask.shape, np.int32)
-    for j, (y, x, r) in enumerate(kept):
-        cv2.circle(markers, (x, y), max(1, int(r * 0.5)), j + 1, -1)
-    markers[mask == 0] = len(kept) + 1
-    land = np.clip(255 - dist * (255.0 / max(float(dist.max()), 1e-6)), 0, 255).astype(np.uint8)
-    cv2.watershed(cv2.cvtColor(land, cv2.COLOR_GRAY2BGR), markers)
+    # Each part's core: the region above its own split level around its maximum
+    # (disjoint, since each was separate from the higher ones there); the rest
+    # of the blob goes to the nearest core.
+    free = np.full(mask.shape, 255, np.uint8)
+    for y, x, r in kept:
+        lab = labels_at(NECK_SPLIT * r)
+        free[lab == lab[y, x]] = 0
+    _, nearest = cv2.distanceTransformWithLabels(
+        free, cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_CCOMP
+    )
+    ids = [int(nearest[y, x]) for y, x, _ in kept]
     # Back to ROI pixels: the upsampled pixels nearest each ROI pixel's center.
-    small = markers[f // 2 :: f, f // 2 :: f][:h, :w]
+    small = nearest[f // 2 :: f, f // 2 :: f][:h, :w]
+    inside = mask[f // 2 :: f, f // 2 :: f][:h, :w] > 0
     parts = []
-    for j in range(len(kept)):
-        p = (small == j + 1).astype(np.uint8)
+    for j in ids:
+        p = ((small == j) & inside).astype(np.uint8)
         grown = cv2.dilate(p, _KERNEL, iterations=2)
-        others = np.isin(small, [i + 1 for i in range(len(kept)) if i != j])
+        others = inside & (small != j)
         parts.append((grown & (~others).astype(np.uint8)).astype(np.float32))
     return parts, False
 

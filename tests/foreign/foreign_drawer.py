@@ -121,7 +121,9 @@ def _geometry(shape: str, rng: np.random.Generator, spread: float, n_round: int)
         top = _u(rng, 0.55, 0.35, 0.72, s)
         h = _u(rng, 0.5, 0.35, 0.75, s)
         off = _u(rng, 0.0, -0.12, 0.12, s)
-        return np.array([(-0.5, -h / 2), (0.5, -h / 2), (off + top / 2, h / 2), (off - top / 2, h / 2)])
+        return np.array(
+            [(-0.5, -h / 2), (0.5, -h / 2), (off + top / 2, h / 2), (off - top / 2, h / 2)]
+        )
     if shape == "triangle":
         h = _u(rng, 0.87, 0.6, 1.0, s)
         apex = _u(rng, 0.0, -0.2, 0.2, s)
@@ -188,11 +190,22 @@ def area_centroid(poly: np.ndarray) -> tuple[float, float, float]:
     xn, yn = np.roll(x, -1), np.roll(y, -1)
     cr = x * yn - xn * y
     a = cr.sum() / 2
-    return float(abs(a)), float(((x + xn) * cr).sum() / (6 * a)), float(((y + yn) * cr).sum() / (6 * a))
+    return (
+        float(abs(a)),
+        float(((x + xn) * cr).sum() / (6 * a)),
+        float(((y + yn) * cr).sum() / (6 * a)),
+    )
 
 
-def outline(shape: str, size: float, angle: float, cx: float, cy: float,
-            rng: np.random.Generator, spread: float) -> np.ndarray:
+def outline(
+    shape: str,
+    size: float,
+    angle: float,
+    cx: float,
+    cy: float,
+    rng: np.random.Generator,
+    spread: float,
+) -> np.ndarray:
     """Pixel outline (y down) of a class whose longest extent is `size`, turned by `angle`."""
     n_round = int(max(48, 2.5 * size))
     unit = _geometry(shape, rng, spread, n_round)
@@ -216,10 +229,10 @@ AA_METHODS: tuple[str, ...] = ("pil2", "pil3", "pil4", "pil6", "pil4-lanczos", "
 
 def coverage(poly: np.ndarray, method: str) -> tuple[int, int, np.ndarray]:
     """(x0, y0, alpha): the fraction of each pixel the polygon covers, over its box."""
-    x0 = int(math.floor(poly[:, 0].min())) - 2
-    y0 = int(math.floor(poly[:, 1].min())) - 2
-    w = int(math.ceil(poly[:, 0].max())) + 3 - x0
-    h = int(math.ceil(poly[:, 1].max())) + 3 - y0
+    x0 = math.floor(poly[:, 0].min()) - 2
+    y0 = math.floor(poly[:, 1].min()) - 2
+    w = math.ceil(poly[:, 0].max()) + 3 - x0
+    h = math.ceil(poly[:, 1].max()) + 3 - y0
     local = poly - (x0, y0)
     if method == "cv-aa":
         mask = np.zeros((h, w), np.uint8)
@@ -233,7 +246,9 @@ def coverage(poly: np.ndarray, method: str) -> tuple[int, int, np.ndarray]:
         return x0, y0, np.asarray(img, np.float32) / 255.0
     k = int(method[3])
     img = Image.new("L", (w * k, h * k), 0)
-    ImageDraw.Draw(img).polygon([(float(a + 0.5) * k, float(b + 0.5) * k) for a, b in local], fill=255)
+    ImageDraw.Draw(img).polygon(
+        [(float(a + 0.5) * k, float(b + 0.5) * k) for a, b in local], fill=255
+    )
     if method.endswith("lanczos"):
         small = img.resize((w, h), Image.Resampling.LANCZOS)
     elif method.endswith("bilinear"):
@@ -253,8 +268,9 @@ def _to_srgb(v: np.ndarray) -> np.ndarray:
     return 255.0 * np.where(v <= 0.0031308, v * 12.92, 1.055 * v ** (1 / 2.4) - 0.055)
 
 
-def paint(canvas: np.ndarray, poly: np.ndarray, rgb: tuple[float, float, float], method: str,
-          linear: bool) -> None:
+def paint(
+    canvas: np.ndarray, poly: np.ndarray, rgb: tuple[float, float, float], method: str, linear: bool
+) -> None:
     """Blend one polygon into a float RGB canvas (0..255) in place."""
     x0, y0, a = coverage(poly, method)
     h, w = canvas.shape[:2]
@@ -281,17 +297,23 @@ def _lab(rgb: np.ndarray) -> np.ndarray:
     m = np.array([[0.4124, 0.3576, 0.1805], [0.2126, 0.7152, 0.0722], [0.0193, 0.1192, 0.9505]])
     xyz = lin @ m.T / np.array([0.95047, 1.0, 1.08883])
     f = np.where(xyz > 0.008856, np.cbrt(xyz), 7.787 * xyz + 16 / 116)
-    return np.column_stack([116 * f[:, 1] - 16, 500 * (f[:, 0] - f[:, 1]), 200 * (f[:, 1] - f[:, 2])])
+    return np.column_stack(
+        [116 * f[:, 1] - 16, 500 * (f[:, 0] - f[:, 1]), 200 * (f[:, 1] - f[:, 2])]
+    )
 
 
 #: The least CIELAB distance between two colours of one picture: clearly different to a person.
 MIN_COLOR_DISTANCE = 20.0
 
 
-def _palette(rng: np.random.Generator, k: int, paper: np.ndarray, pale: bool) -> dict[str, np.ndarray]:
+def _palette(
+    rng: np.random.Generator, k: int, paper: np.ndarray, pale: bool
+) -> dict[str, np.ndarray]:
     """k jittered colours, pairwise at least MIN_COLOR_DISTANCE apart and far from the paper."""
     names = list(PALETTE)
-    for _ in range(1000):
+    for attempt in range(1500):
+        if attempt and attempt % 300 == 0 and k > 2:
+            k -= 1  # too many colors for this paper and contrast: fewer, still distinct
         chosen = [names[i] for i in rng.choice(len(names), size=k, replace=False)]
         cols = []
         for n in chosen:
@@ -326,6 +348,7 @@ def _close(a: np.ndarray, b: np.ndarray, within: float) -> bool:
 
 def polygon_distance(a: np.ndarray, b: np.ndarray) -> float:
     """Distance between two polygons' outlines, negative when they overlap (one point inside)."""
+
     def seg_dist(p: np.ndarray, poly: np.ndarray) -> np.ndarray:
         q0, q1 = poly, np.roll(poly, -1, axis=0)
         e = q1 - q0
@@ -336,8 +359,14 @@ def polygon_distance(a: np.ndarray, b: np.ndarray) -> float:
     d = min(seg_dist(a, b).min(), seg_dist(b, a).min())
     pa = a.astype(np.float32).reshape(-1, 1, 2)
     pb = b.astype(np.float32).reshape(-1, 1, 2)
-    inside = any(cv2.pointPolygonTest(pb, (float(x), float(y)), False) > 0 for x, y in a[:: max(1, len(a) // 16)])
-    inside = inside or any(cv2.pointPolygonTest(pa, (float(x), float(y)), False) > 0 for x, y in b[:: max(1, len(b) // 16)])
+    inside = any(
+        cv2.pointPolygonTest(pb, (float(x), float(y)), False) > 0
+        for x, y in a[:: max(1, len(a) // 16)]
+    )
+    inside = inside or any(
+        cv2.pointPolygonTest(pa, (float(x), float(y)), False) > 0
+        for x, y in b[:: max(1, len(b) // 16)]
+    )
     return -d if inside else d
 
 
@@ -363,7 +392,9 @@ def _spec(condition: str) -> _Spec:
     return _Spec(640, 480, (10, 20), (25.0, 70.0), 0.4, 5.0)
 
 
-def _place(rng: np.random.Generator, spec: _Spec, condition: str) -> list[tuple[str, float, np.ndarray]]:
+def _place(
+    rng: np.random.Generator, spec: _Spec, condition: str
+) -> list[tuple[str, float, np.ndarray]]:
     """(shape, size, outline) of every object: apart by the gap, inside the picture."""
     n = int(rng.integers(spec.count[0], spec.count[1] + 1))
     placed: list[tuple[str, float, np.ndarray]] = []
@@ -378,7 +409,9 @@ def _place(rng: np.random.Generator, spec: _Spec, condition: str) -> list[tuple[
         touching = condition == "gaps" and placed and rng.random() < 0.6
         if touching:
             gap = float(rng.choice([0.0, 0.0, 0.6, 1.0, 1.6, 2.5, 4.0, 6.0]))
-            poly = _next_to(rng, placed[int(rng.integers(len(placed)))][2], shape, size, angle, gap, spec.spread)
+            poly = _next_to(
+                rng, placed[int(rng.integers(len(placed)))][2], shape, size, angle, gap, spec.spread
+            )
             if poly is None:
                 continue
         else:
@@ -386,8 +419,12 @@ def _place(rng: np.random.Generator, spec: _Spec, condition: str) -> list[tuple[
             cx = rng.uniform(margin + size, spec.width - margin - size)
             cy = rng.uniform(margin + size, spec.height - margin - size)
             poly = outline(shape, size, angle, cx, cy, rng, spec.spread)
-        if (poly[:, 0].min() < margin or poly[:, 1].min() < margin
-                or poly[:, 0].max() > spec.width - margin or poly[:, 1].max() > spec.height - margin):
+        if (
+            poly[:, 0].min() < margin
+            or poly[:, 1].min() < margin
+            or poly[:, 0].max() > spec.width - margin
+            or poly[:, 1].max() > spec.height - margin
+        ):
             continue
         ok = True
         centre, radius = poly.mean(axis=0), float(np.hypot(*(poly - poly.mean(axis=0)).T).max())
@@ -408,17 +445,26 @@ def _place(rng: np.random.Generator, spec: _Spec, condition: str) -> list[tuple[
     return placed
 
 
-def _next_to(rng: np.random.Generator, other: np.ndarray, shape: str, size: float, angle: float,
-             gap: float, spread: float) -> np.ndarray | None:
+def _next_to(
+    rng: np.random.Generator,
+    other: np.ndarray,
+    shape: str,
+    size: float,
+    angle: float,
+    gap: float,
+    spread: float,
+) -> np.ndarray | None:
     """An outline `gap` px from `other` (0: touching), found by bisection along a direction."""
     d = rng.uniform(0, 2 * np.pi)
     u = np.array([math.cos(d), math.sin(d)])
     centre = other.mean(axis=0)
     state = rng.bit_generator.state
+
     def at(t: float) -> np.ndarray:
         rng.bit_generator.state = state  # the same proportions at every trial distance
         c = centre + t * u
         return outline(shape, size, angle, float(c[0]), float(c[1]), rng, spread)
+
     lo, hi = 0.0, 3.0 * (size + np.ptp(other, axis=0).max())
     if polygon_distance(at(hi), other) < gap:
         return None
@@ -438,13 +484,18 @@ def draw(condition: str, seed: int) -> Picture:
     """One picture of a condition; the same (condition, seed) always gives the same picture."""
     if condition not in CONDITIONS:
         raise ValueError(condition)
-    rng = np.random.default_rng([hash(condition) % 2**31 if False else sum(map(ord, condition)), seed])
+    # Seeded by the condition's name and the seed (str hashes vary between runs).
+    rng = np.random.default_rng([sum(map(ord, condition)), seed])
     spec = _spec(condition)
     paper = np.array([255.0, 255.0, 255.0])
     paper_noise = 0.0
     if condition == "paper":
         v = rng.uniform(200, 250)
-        paper = np.array([v, v, v]) if rng.random() < 0.5 else np.array([v, v - rng.uniform(4, 10), v - rng.uniform(14, 30)])
+        paper = (
+            np.array([v, v, v])
+            if rng.random() < 0.5
+            else np.array([v, v - rng.uniform(4, 10), v - rng.uniform(14, 30)])
+        )
         paper_noise = 2.0
     method = AA_METHODS[int(rng.integers(len(AA_METHODS)))]
     linear = bool(rng.random() < 0.4)
@@ -473,7 +524,7 @@ def draw(condition: str, seed: int) -> Picture:
         depth = rng.uniform(0.1, 0.3)
         if rng.random() < 0.5:
             t = rng.uniform(0, 2 * np.pi)
-            ramp = (xx * math.cos(t) + yy * math.sin(t))
+            ramp = xx * math.cos(t) + yy * math.sin(t)
             ramp = (ramp - ramp.min()) / np.ptp(ramp)
         else:
             cx, cy = rng.uniform(0, spec.width), rng.uniform(0, spec.height)
@@ -485,6 +536,6 @@ def draw(condition: str, seed: int) -> Picture:
     image = np.clip(np.rint(canvas), 0, 255).astype(np.uint8)[:, :, ::-1].copy()  # to BGR
     if condition == "jpeg":
         q = int(rng.integers(35, 86))
-        ok, buf = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, q])
+        _, buf = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, q])
         image = cv2.imdecode(buf, cv2.IMREAD_COLOR)
     return Picture(image, tuple(objects), condition, seed)

@@ -9,6 +9,7 @@ import cv2
 import numpy as np
 import pytest
 
+from curiobot.scenes.categories import category
 from curiobot.scenes.generator import scale_range, scene_for_seed
 from curiobot.scenes.model import Scene, SceneError, SceneObject
 from curiobot.scenes.palette import EXTENDED_COLORS, color_bgr, color_lab, delta_e
@@ -99,13 +100,27 @@ def test_descriptors_recognise_every_class_at_any_scale_and_rotation() -> None:
 
 def test_canonical_descriptors_are_pairwise_distinct() -> None:
     canon = [canonical_shape_descriptor(s) for s in SHAPES]
-    assert all(len(d) == len(SHAPE_FEATURES) == len(SHAPE_TOLERANCES) for d in canon)
+    assert all(len(d) == len(SHAPE_FEATURES) for d in canon)
+    assert [category(d) for d in canon] == list(SHAPES)
     for (i, a), (j, b) in itertools.combinations(enumerate(canon), 2):
         assert not same_shape(a, b), (SHAPES[i], SHAPES[j])
     assert same_shape(canon[0], canon[0])
     assert not same_shape(canon[0], canon[0][:-1])
     with pytest.raises(SceneError):
         canonical_shape_descriptor("blob")
+
+
+def test_legacy_descriptors_compare_as_they_did() -> None:
+    # Knowledge files of curiobot 0.1 hold ten-feature descriptors: they still
+    # recognise the shape they were learned from, by the old tolerances.
+    for shape in SHAPES:
+        full = canonical_shape_descriptor(shape)
+        legacy = full[: len(SHAPE_TOLERANCES)]
+        assert same_shape(legacy, full) and same_shape(full, legacy)
+        others = [s for s in SHAPES if s != shape]
+        assert not any(same_shape(legacy, canonical_shape_descriptor(o)) for o in others), shape
+    nudged = tuple(v + t * 1.5 for v, t in zip(legacy, SHAPE_TOLERANCES, strict=True))
+    assert not same_shape(nudged, canonical_shape_descriptor(SHAPES[-1]))
 
 
 def test_canonical_color_values_are_what_perception_measures() -> None:
@@ -188,7 +203,7 @@ def test_gray_and_transparent_images() -> None:
 def test_bad_images(tmp_path: Path) -> None:
     with pytest.raises(SceneError, match="empty"):
         perceive(np.zeros((0, 0, 3), dtype=np.uint8))
-    with pytest.raises(SceneError, match="all white"):
+    with pytest.raises(SceneError, match="no objects"):
         perceive(np.full((50, 60, 3), 255, dtype=np.uint8))
     text = tmp_path / "notes.png"
     text.write_text("not an image at all")
@@ -202,7 +217,7 @@ def test_bad_images(tmp_path: Path) -> None:
         perceive_file(tmp_path / "missing.png")
     white = tmp_path / "white.png"
     write_png(np.full((40, 40, 3), 255, dtype=np.uint8), white)
-    with pytest.raises(SceneError, match="white") as info:
+    with pytest.raises(SceneError, match="no objects") as info:
         perceive_file(white)
     assert "\n" not in str(info.value)
 
@@ -210,7 +225,11 @@ def test_bad_images(tmp_path: Path) -> None:
 def test_defect_depth_survives_wrapped_hull_indices() -> None:
     # Regression: cv2.convexityDefects raises when the hull indices wrap around
     # the start of the outline, which once cost a small moon its defect feature.
-    from curiobot.scenes.perception import _deepest_defect
+    from curiobot.scenes.descriptor import defect_depths
+
+    def _deepest_defect(points: np.ndarray, idx: np.ndarray) -> float:
+        depths = defect_depths(points, idx)
+        return float(depths.max()) if depths.size else 0.0
 
     # An integer outline, as findContours gives (convexityDefects needs int32).
     contour = np.round(outline("moon", 160.0, 30.0, 240.0, 240.0)).astype(np.int32)
@@ -224,3 +243,40 @@ def test_defect_depth_survives_wrapped_hull_indices() -> None:
     ridx = cv2.convexHull(rolled.reshape(-1, 1, 2), returnPoints=False)
     assert _deepest_defect(rolled, ridx) == pytest.approx(expected, abs=0.05)
     assert _deepest_defect(contour, np.array([[0], [1]])) == 0.0
+
+
+def test_knowledge_files_with_legacy_shape_models_still_recognise(tmp_path: Path) -> None:
+    # A knowledge file of curiobot 0.1 stores ten-feature shape descriptors. One
+    # is made by learning a scene and keeping ten features of each shape model;
+    # it loads, and in another scene it recognises what it learned, never wrongly.
+    from curiobot.core import KnowledgeBase
+    from curiobot.core.memory import Memory, Model
+
+    first = scene_for_seed(30, 21)
+    seen = perceive(render(first))
+    to_truth = match_truth(seen, first)
+    models = []
+    done: set[str] = set()
+    for o in seen.objects:
+        t = first.object(to_truth[o.id])
+        if t.shape not in done:
+            done.add(t.shape)
+            legacy = o.shape_descriptor[: len(SHAPE_TOLERANCES)]
+            models.append(Model("shape", t.shape, legacy))
+    path = tmp_path / "old.json"
+    Memory(tuple(models)).save(path)
+    memory = Memory.load(path)
+    assert all(len(m.value) == len(SHAPE_TOLERANCES) for m in memory.models)
+    second = scene_for_seed(30, 22)
+    seen2 = perceive(render(second))
+    to_truth2 = match_truth(seen2, second)
+    kb = KnowledgeBase.from_scene(seen2, knows="", memory=memory)
+    recognised = 0
+    for o in seen2.objects:
+        t = second.object(to_truth2[o.id])
+        known = kb.feature_label(o.id, "shape")
+        assert known in (None, t.shape)
+        if t.shape in done:
+            assert known == t.shape
+            recognised += 1
+    assert recognised >= 10

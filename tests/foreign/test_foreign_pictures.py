@@ -1,0 +1,43 @@
+"""Perception on pictures from an independent drawer (foreign_drawer), per condition.
+
+A quick regression guard: SCENES pictures per condition (fewer at 1920 x 1080),
+seeds apart from the ones the sweep script reports on. The full measurement,
+hundreds of pictures per condition, is `python tests/foreign/sweep.py`.
+"""
+
+from __future__ import annotations
+
+import pytest
+from foreign_drawer import CONDITIONS, draw
+from foreign_score import judge
+
+#: Pictures per condition in this test, and how many of them must be perfect.
+SCENES = 10
+PERFECT = 9
+#: The seeds used here (the sweep's start at 0).
+FIRST_SEED = 5000
+
+
+@pytest.mark.parametrize("condition", [c for c in CONDITIONS if c != "large"])
+def test_condition(condition: str) -> None:
+    results = {
+        seed: judge(draw(condition, seed)) for seed in range(FIRST_SEED, FIRST_SEED + SCENES)
+    }
+    bad = {seed: problems[:3] for seed, problems in results.items() if problems}
+    assert SCENES - len(bad) >= PERFECT, bad
+
+
+def test_large_pictures() -> None:
+    results = {seed: judge(draw("large", seed)) for seed in range(FIRST_SEED, FIRST_SEED + 3)}
+    bad = {seed: problems[:3] for seed, problems in results.items() if problems}
+    assert not bad, bad
+
+
+def test_the_drawer_draws_what_it_says() -> None:
+    # The drawer itself: every condition gives objects, deterministic pictures,
+    # and touching neighbours only in the gaps condition.
+    for condition in CONDITIONS:
+        a, b = draw(condition, 3), draw(condition, 3)
+        assert (a.image == b.image).all() and len(a.objects) >= 8
+    big = draw("large", 1)
+    assert big.image.shape == (1080, 1920, 3) and len(big.objects) == 60
