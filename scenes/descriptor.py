@@ -304,15 +304,19 @@ def _quad_angles(quad: np.ndarray | None) -> tuple[float, float, float]:
     """(parallel_min, parallel_max, corner_skew) of a 4-gon, in degrees."""
     if quad is None or len(quad) != 4:
         return (90.0, 90.0, 90.0)
-    q = quad.astype(np.float64)
-    sides = np.roll(q, -1, axis=0) - q
-    ang = np.degrees(np.arctan2(sides[:, 1], sides[:, 0]))
-    # Angles between lines (not directions), in 0..90: opposite sides, then neighbours.
-    opp = np.abs((ang[:2] - ang[2:]) % 180.0)
-    opp = np.minimum(opp, 180.0 - opp)
-    nb = np.abs((ang - np.roll(ang, -1)) % 180.0)
-    nb = np.minimum(nb, 180.0 - nb)
-    return (float(opp.min()), float(opp.max()), float(np.abs(90.0 - nb).max()))
+    pts = [(float(x), float(y)) for x, y in quad]  # four points: plain floats are faster
+    ang = [
+        math.degrees(math.atan2(pts[(i + 1) % 4][1] - pts[i][1], pts[(i + 1) % 4][0] - pts[i][0]))
+        for i in range(4)
+    ]
+
+    def between(a: float, b: float) -> float:
+        d = abs(a - b) % 180.0
+        return min(d, 180.0 - d)  # lines, not directions
+
+    pa, pb = between(ang[0], ang[2]), between(ang[1], ang[3])
+    skew = max(abs(90.0 - between(ang[i], ang[(i + 1) % 4])) for i in range(4))
+    return (min(pa, pb), max(pa, pb), skew)
 
 
 def _hull_roundness(hull: np.ndarray, cx: float, cy: float) -> float:

@@ -408,7 +408,8 @@ class _Perceiver:
                 f"{specks} specks too small to be shapes"
             )
         if not objects:
-            raise SceneError("the image has no objects (it is empty or all one color)")
+            plain = "all white" if min(self.bg.reference) >= 254.5 else "all one color"
+            raise SceneError(f"the image has no objects (it is empty or {plain})")
         return _Found(objects, [])
 
     def _ringing(self) -> tuple[float, np.ndarray | None]:
