@@ -15,18 +15,20 @@ number):
   hull is round.
 - Convex shapes (no notch): round ones are circles, or ovals when elongated
   (elongation below ROUND_ELONGATION), if they are ellipses (ellipticity at
-  least ELLIPSE_MIN); round ones far from an ellipse (below HEART_MAX) are
-  hearts whose notch is below the resolution; 3 corners make a triangle, 5 a
+  least ELLIPSE_MIN) and their hull has no octagon's ripple; round ones far
+  from an ellipse (below HEART_MAX), and loose "pentagons" as far from one,
+  are hearts whose notch is below the resolution; 3 corners make a triangle, 5 a
   pentagon, 6 a hexagon, 8 an octagon; 4 corners make a square or rectangle
   (both pairs of sides parallel within PARALLEL_DEGREES, corners within
   RIGHT_DEGREES of square; a square when elongation is at least
   SQUARE_ELONGATION), a parallelogram (both pairs parallel, corners not
   square) or a trapezoid (one pair parallel).
 - Notched shapes: five or more notches make a star (any number of points); four
-  make a cross when the hull has 8 corners (two per arm end), a four-pointed
-  star when it has 4; two make an arrow when the hull has 4 or 5 corners (tip,
-  barbs, tail); one makes a heart or a moon when the hull has curved sides (no
-  k-gon fits within POLYGON_EXCESS): a moon when the notch takes a big bite
+  make a four-pointed star when the hull has 4 corners (its tips), else a
+  cross (two corners per arm end, 8, fewer when the arm ends are short); two
+  make an arrow when the hull has 4 or 5 corners (tip, barbs, tail); one
+  makes a heart or a moon when the hull has curved sides (no k-gon of its
+  corners fits within POLYGON_EXCESS): a moon when the notch takes a big bite
   (solidity below MOON_SOLIDITY), a heart otherwise.
 - Anything else (an L, a 7-gon, a ring, two shapes the splitter kept as one)
   has no category; such shapes are grouped by likeness of their legacy
@@ -43,7 +45,7 @@ MIN_FILL = 0.9
 CORNER_EXCESS = 0.035
 #: ...and the (k-1)-gon adds at least CORNER_JUMP times as much (a corner that
 #: is cut off costs a lot; one more side on a round outline gains little)...
-CORNER_JUMP = 3.0
+CORNER_JUMP = 2.5
 #: ...where an excess below CORNER_FLOOR counts as CORNER_FLOOR.
 CORNER_FLOOR = 0.004
 #: Traced outlines are exact to about this many pixels (anti-aliasing rounds
@@ -51,6 +53,11 @@ CORNER_FLOOR = 0.004
 OUTLINE_ERROR = 0.1
 #: Round outlines at least this elliptical (1 = an ellipse) are circles or ovals...
 ELLIPSE_MIN = 0.975
+#: ...unless a near-round one's hull radius ripples at the 8th harmonic by this
+#: much: half a regular octagon's 0.03 (a circle has none, measured ones stay
+#: below 0.012; an elongated ellipse has every even harmonic, so only shapes of
+#: elongation 0.8 or more are asked)...
+OCTAGON_RIPPLE = 0.0135
 #: ...and round, notch-free outlines below this are hearts whose notch is too
 #: small to see (a heart is about 0.92; a pentagon, the nearest polygon, 0.97).
 HEART_MAX = 0.955
@@ -109,15 +116,24 @@ def category(desc: tuple[float, ...]) -> str | None:
     if notches == 0:
         if k == 0:
             if ellipticity >= ELLIPSE_MIN:
+                if elongation >= 0.8 and desc[f["harmonic8"]] >= OCTAGON_RIPPLE:
+                    return "octagon"  # corners too blunt for the k-gon fit
                 return "circle" if elongation >= ROUND_ELONGATION else "oval"
             return "heart" if ellipticity < HEART_MAX else None
+        if k == 5 and ellipticity < HEART_MAX and not _polygonal(desc):
+            # Any pentagon, regular or stretched, has an ellipticity of 0.97 (it
+            # is affine invariant): this is a small heart whose lobes and tip
+            # read as five loose corners.
+            return "heart"
         if k == 4:
             return _quadrilateral(desc)
         return _CONVEX.get(k)
     if notches >= 5:
         return "star"
     if notches == 4:
-        return {8: "cross", 4: "star"}.get(k)
+        # Two corners per arm end make 8; short arm ends blur into fewer. Four
+        # sharp tips are a four-pointed star.
+        return "star" if k == 4 else "cross"
     if notches == 2:
         return "arrow" if k in (4, 5) else None
     if notches == 1:
