@@ -100,13 +100,17 @@ DENT_PIXELS = 2.0
 NOTCH_SHARPNESS = 0.15
 
 
-def notch_features(outline: Outline, contact: np.ndarray | None = None) -> tuple[float, float]:
+def notch_features(
+    outline: Outline, contact: np.ndarray | None = None, dent: float = 0.0
+) -> tuple[float, float]:
     """(concavities, notch_area) of an outline (see the module docstring).
 
     Measured on the outline simplified to within SMOOTH_PIXELS: a staircase
     or a wavy anti-aliased edge becomes straight, a notch stays. Where the
     shape touches another (`contact`, a ROI mask), its outline is the other's
     edge: a dip whose deepest point is there is not a notch of this shape.
+    `dent` (px) is how much more than a pixel the picture's compression may
+    dent an outline (see perception.RINGING_DENT).
     """
     simple = cv2.approxPolyDP(outline.points.reshape(-1, 1, 2), SMOOTH_PIXELS, True)
     pts = simple.reshape(-1, 2)
@@ -119,14 +123,15 @@ def notch_features(outline: Outline, contact: np.ndarray | None = None) -> tuple
         c = np.clip(np.rint(deepest[:, 0]).astype(int), 0, contact.shape[1] - 1)
         depths = np.where(contact[r, c] > 0, 0.0, depths)
     hull_area = outline.hull_area
-    return float(notches(depths, areas, hull_area)), float(areas.max(initial=0.0)) / hull_area
+    count = notches(depths, areas, hull_area, dent)
+    return float(count), float(areas.max(initial=0.0)) / hull_area
 
 
-def notches(depths: np.ndarray, areas: np.ndarray, hull_area: float) -> int:
+def notches(depths: np.ndarray, areas: np.ndarray, hull_area: float, dent: float = 0.0) -> int:
     """How many defects are notches (see DEFECT_RELATIVE, DEFECT_PIXELS, DENT_PIXELS)."""
-    limit = max(DEFECT_RELATIVE * math.sqrt(hull_area), DEFECT_PIXELS)
+    limit = max(DEFECT_RELATIVE * math.sqrt(hull_area), DEFECT_PIXELS + dent)
     sharp = depths * depths >= NOTCH_SHARPNESS * np.maximum(areas, 1e-9)
-    return int(((depths >= limit) & ((depths >= DENT_PIXELS) | sharp)).sum())
+    return int(((depths >= limit) & ((depths >= DENT_PIXELS + dent) | sharp)).sum())
 
 
 @dataclass(frozen=True, slots=True)

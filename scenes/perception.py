@@ -94,6 +94,9 @@ RINGING_REACH = 15
 #: ...and a faint blob there whose median contrast is at most this many times the
 #: ringing level is ringing.
 RINGING_MARGIN = 1.3
+#: A picture ringing at the level of a strong edge would dent outlines by this
+#: many px (JPEG blocks are 8 px; half of that, the block's reach from its middle).
+RINGING_DENT = 4.0
 #: The ringing level is this percentile of the contrast there.
 RINGING_PERCENTILE = 99.5
 #: A background whose blocks stray from the smooth field by more than this
@@ -319,6 +322,7 @@ class _Perceiver:
         self.bg = bgmod.estimate(bgr)
         self.ref = np.array(self.bg.reference, dtype=np.float32)
         self.smooth = self.bg.noise > SMOOTH_NOISE
+        self.dent = 0.0
 
     def run(self) -> _Found:
         bg = self.bg
@@ -360,6 +364,9 @@ class _Perceiver:
         n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
         self.labels = labels
         ringing, near_strong = self._ringing()
+        # JPEG's blocks move an outline by up to about a block times the
+        # ringing's share of a strong edge's contrast: notches must be deeper.
+        self.dent = RINGING_DENT * ringing / STRONG_LEVELS
         objects: list[_Measured] = []
         specks = 0
         textured = 0.0
@@ -566,7 +573,8 @@ class _Roi:
         if m["m00"] <= 0:
             return []
         outline = trace(_unalias(alpha))
-        notch = notch_features(outline, self.contact) if outline is not None else (0.0, 0.0)
+        dent = self.per.dent
+        notch = notch_features(outline, self.contact, dent) if outline is not None else (0.0, 0.0)
         if (
             split
             and outline is not None
