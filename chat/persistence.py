@@ -113,8 +113,12 @@ def check_fits(memory: Memory, path: Path, perceived: PerceivedScene) -> None:
 
     if not perceived.objects:
         return
+    from curiobot.scenes.perception import SHAPE_DESCRIPTOR_LENGTHS
+
     first = perceived.objects[0]
-    dims = {f.name: len(f.value(first)) for f in DEFAULT_FEATURES}
+    dims: dict[str, tuple[int, ...]] = {f.name: (len(f.value(first)),) for f in DEFAULT_FEATURES}
+    # Perception still compares the shorter descriptors of earlier versions.
+    dims["shape"] = tuple(sorted({*dims["shape"], *SHAPE_DESCRIPTOR_LENGTHS}))
     try:
         memory.check_dimensions(dims)
     except KnowledgeError as exc:

@@ -17,7 +17,7 @@ import math
 import os
 import tempfile
 import unicodedata
-from collections.abc import Mapping, Sequence
+from collections.abc import Collection, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -139,20 +139,31 @@ class Memory:
         memory.check_dimensions({})
         return memory
 
-    def check_dimensions(self, dims: Mapping[str, int]) -> None:
-        """Refuse vectors of the wrong length: `dims` gives a feature's length where known.
+    def check_dimensions(self, dims: Mapping[str, Collection[int]]) -> None:
+        """Refuse vectors of the wrong length: `dims` gives a feature's accepted lengths.
 
-        Without a length for a feature, its vectors must at least agree with
-        each other; a model that could never be compared with a measured value
-        is a corrupt file, not something to fail on mid-session.
+        A feature may accept more than one length (perception still compares
+        the shorter shape descriptors older files hold). Without lengths for a
+        feature, its vectors must at least agree with each other; a model that
+        could never be compared with a measured value is a corrupt file, not
+        something to fail on mid-session.
         """
-        seen: dict[str, tuple[int, str]] = {f: (n, "this scene's values") for f, n in dims.items()}
+        seen: dict[str, tuple[int, str]] = {}
         items = [
             (m.feature, m.value, f"model {i} ({m.label!r})") for i, m in enumerate(self.models)
         ]
         for i, o in enumerate(self.objects):
             items += [(name, v, f"object model {i} ({o.label!r}) {name}") for name, v in o.values]
         for feature, value, where in items:
+            if feature in dims:
+                allowed = sorted(dims[feature])
+                if len(value) not in allowed:
+                    lengths = " or ".join(str(n) for n in allowed)
+                    raise KnowledgeError(
+                        f"{where} has a {feature} vector of {len(value)} numbers, "
+                        f"but this scene's values have {lengths}"
+                    )
+                continue
             expected = seen.setdefault(feature, (len(value), where))
             if len(value) != expected[0]:
                 raise KnowledgeError(

@@ -267,3 +267,31 @@ def test_the_sessions_temp_folder_is_removed_at_exit(
     assert run.code == 0
     assert seen and seen[0]  # the pictures were there during the session ...
     assert not list(tmp_path.glob("curiobot-*"))  # ... and went with it
+
+
+def test_knowledge_files_with_the_earlier_shape_descriptors_still_load() -> None:
+    # Files written before the 21-feature descriptor hold ten features per shape;
+    # after a session they hold both lengths. Perception compares both, so both load.
+    from curiobot.chat.persistence import check_fits
+    from curiobot.core.errors import KnowledgeError
+    from curiobot.core.knowledge import KnowledgeBase
+    from curiobot.core.memory import Memory, Model
+    from curiobot.scenes.bundled import load_bundled
+    from curiobot.scenes.perception import canonical_shape_descriptor, perceive
+    from curiobot.scenes.render import render
+
+    perceived = perceive(render(load_bundled("scene12")))
+    star = canonical_shape_descriptor("star")
+    old = Memory((Model("shape", "star", star[:10]),))
+    mixed = Memory(
+        (
+            Model("shape", "star", star[:10]),
+            Model("shape", "moon", canonical_shape_descriptor("moon")),
+        )
+    )
+    for memory in (old, mixed):
+        check_fits(memory, Path("kb.json"), perceived)
+        kb = KnowledgeBase.from_scene(perceived, knows="", memory=memory)
+        assert "star" in {kb.feature_label(o.id, "shape") for o in perceived.objects}
+    with pytest.raises(KnowledgeError, match="vector of 7 numbers"):
+        check_fits(Memory((Model("shape", "star", star[:7]),)), Path("kb.json"), perceived)
