@@ -26,6 +26,7 @@ from curiobot.core.bound import lower_bound
 from curiobot.core.knowledge import KnowledgeBase
 from curiobot.core.memory import Memory
 from curiobot.scenes.bundled import load_bundled
+from curiobot.scenes.model import Scene, load_scene
 from curiobot.scenes.perception import match_truth, perceive
 from curiobot.scenes.render import render
 
@@ -104,13 +105,16 @@ def test_piped_conversation_learns_every_label_correctly(
 def test_the_human_reading_stops_and_says_so_when_no_clear_question_is_left(
     tmp_path: Path,
 ) -> None:
-    # scene20 has a dense cluster of one-of-a-kind objects: once the robot has learned
-    # what it can ask clearly, it names how many objects it cannot describe and stops.
-    truth = load_bundled("scene20")
+    # dense20 (`scene new --objects 20 --seed 22`) has a tight cluster of one-of-a-kind
+    # objects: once the robot has learned what it can ask clearly, it names how many
+    # objects it cannot describe and stops.
+    scene_path = Path(__file__).parent / "data" / "dense20.json"
+    truth = load_scene(scene_path)
+    assert isinstance(truth, Scene)
     oracle = Oracle(truth, np.random.default_rng(11), panel=DEFAULT_PANEL)
     log_path = tmp_path / "log.jsonl"
     chat = PipedChat(
-        ["chat", "--scene", "scene20", "--log", str(log_path)],
+        ["chat", "--scene", str(scene_path), "--log", str(log_path)],
         tmp_path,
         chat_env(tmp_path / "state"),
     )
