@@ -29,8 +29,8 @@ import numpy as np
 import curiobot.core.readings as readings
 from curiobot.chat.batch.config import BatchConfig, SceneTask
 from curiobot.chat.batch.runner import play, prepare
-from curiobot.chat.oracle import Oracle
-from curiobot.chat.readers import GradedReader, NearestReader, PaperReader, PersonModel
+from curiobot.chat.sim.oracle import Oracle
+from curiobot.chat.sim.readers import GradedReader, NearestReader, PaperReader, PersonModel
 from curiobot.core.readings.geometry import DEFAULT_THRESHOLDS
 from curiobot.core.readings.human import HumanIndex
 

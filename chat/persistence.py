@@ -277,7 +277,7 @@ class KnowledgeFile:
 
 def recovery_path(kb: Path, session_id: str) -> Path:
     """Where knowledge that could not be saved to `kb` is kept instead (the state folder)."""
-    from curiobot.chat.humans import state_dir
+    from curiobot.chat.ui.humans import state_dir
 
     return state_dir() / "unsaved" / f"{Path(kb).stem}-{session_id}.json"
 
@@ -328,7 +328,7 @@ class KnowledgeSaver(QuietObserver):
     def on_command(self, conversation: Conversation, name: str, argument: str) -> bool:
         if name != "save":
             return False
-        from curiobot.chat import ui_text
+        from curiobot.chat.ui import text as ui_text
 
         if not argument:
             if self.file is None:
@@ -346,7 +346,7 @@ class KnowledgeSaver(QuietObserver):
         return True
 
     def _save_target(self, conversation: Conversation, argument: str) -> Path | None:
-        from curiobot.chat import ui_text
+        from curiobot.chat.ui import text as ui_text
 
         if self.confine is None:
             return Path(argument).expanduser()
@@ -358,7 +358,7 @@ class KnowledgeSaver(QuietObserver):
         return None
 
     def _save_other(self, conversation: Conversation, target: Path) -> None:
-        from curiobot.chat import ui_text
+        from curiobot.chat.ui import text as ui_text
 
         try:
             existing = _read_bytes(target)
@@ -377,7 +377,7 @@ class KnowledgeSaver(QuietObserver):
         conversation.say("save", ui_text.line("saved", path=target))
 
     def _save_kb(self, conversation: Conversation, *, announce: bool) -> None:
-        from curiobot.chat import ui_text
+        from curiobot.chat.ui import text as ui_text
 
         assert self.file is not None
         memory = conversation.engine.kb.memory()
@@ -472,7 +472,7 @@ class EventLog(QuietObserver):
         self._drain()
 
     def _drain(self) -> None:
-        from curiobot.chat import ui_text
+        from curiobot.chat.ui import text as ui_text
 
         assert self._file is not None
         while self._pending:

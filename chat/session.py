@@ -35,7 +35,7 @@ if TYPE_CHECKING:
     from curiobot.chat.conversation import Human
     from curiobot.chat.persistence import EventLog, KnowledgeSaver
     from curiobot.chat.safeio import FileUse
-    from curiobot.chat.terminal import Display, SceneView
+    from curiobot.chat.ui.display import Display, SceneView
     from curiobot.core.engine import Engine
     from curiobot.core.knowledge import KnowledgeBase
     from curiobot.core.memory import Memory
@@ -181,7 +181,7 @@ class ChatSession:
                 remove_temporary()
 
     def _report_files(self) -> None:
-        from curiobot.chat import ui_text
+        from curiobot.chat.ui import text as ui_text
 
         kb = self.options.kb
         if kb is not None and self.saver.unsaved:
@@ -481,7 +481,7 @@ def _scene_view(
     scripts and tests leave nothing behind.
     """
     from curiobot.chat.safeio import make_parent, reason, remove_at_exit
-    from curiobot.chat.terminal import SceneView
+    from curiobot.chat.ui.display import SceneView
     from curiobot.scenes.model import SceneError
 
     # Removed when the program ends: a temp folder per session would pile up.
@@ -505,7 +505,7 @@ def _scene_view(
 
 
 def _display(view: SceneView, options: ChatOptions, interactive: bool, stdout: IO[str]) -> Display:
-    from curiobot.chat.terminal import Display
+    from curiobot.chat.ui.display import Display
 
     if not interactive:
         return Display(view, plain=stdout, study=options.study, echo_replies=options.oracle)
@@ -526,13 +526,13 @@ def _human(
     display: Display,
     engine: Engine,
 ) -> Human:
-    from curiobot.chat import humans
+    from curiobot.chat.ui import humans
 
     if options.oracle:
         import numpy as np
 
-        from curiobot.chat.oracle import Oracle
-        from curiobot.chat.readers import DEFAULT_PANEL
+        from curiobot.chat.sim.oracle import Oracle
+        from curiobot.chat.sim.readers import DEFAULT_PANEL
 
         assert scene.truth is not None  # ChatOptions refuses --oracle with --image
         pace = options.pace if options.pace is not None else (ORACLE_PACE if interactive else 0.0)
@@ -542,7 +542,7 @@ def _human(
         return humans.OracleHuman(oracle, delay=pace, notice=display.notice)
     if not interactive:
         return humans.PipedHuman(stdin, notice=display.notice)
-    from curiobot.chat import ui_text
+    from curiobot.chat.ui import text as ui_text
 
     completer = humans.ReplyCompleter(
         [c.name for c in ui_text.commands(study=options.study)],

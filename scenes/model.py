@@ -156,7 +156,7 @@ def load_scene(path: str | Path) -> Scene | PerceivedScene:
     except json.JSONDecodeError as exc:
         raise SceneError(f"{p} is not valid JSON (line {exc.lineno}: {exc.msg})") from None
     except RecursionError:
-        raise SceneError(f"{p} nests its JSON too deeply to be a scene file") from None
+        raise SceneError(f"{p} is nested too deeply to be a scene file") from None
     try:
         return scene_from_json(doc)
     except SceneError as exc:

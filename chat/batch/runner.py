@@ -29,7 +29,6 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from curiobot.chat.batch.config import BatchConfig, SceneTask
-from curiobot.chat.batch.human import OracleHuman
 from curiobot.chat.batch.results import InitialKnowledge, RunResult
 from curiobot.chat.conversation import (
     Conversation,
@@ -40,6 +39,7 @@ from curiobot.chat.conversation import (
     Robot,
     Summary,
 )
+from curiobot.chat.sim.human import OracleHuman
 
 if TYPE_CHECKING:
     from curiobot.core.answer import Answer
@@ -218,8 +218,8 @@ def play(
     `strategy` may also be a strategy function; `human`, when given, builds the
     human from the truth scene instead of the configured oracle.
     """
-    from curiobot.chat.oracle import Oracle
-    from curiobot.chat.readers import DEFAULT_PANEL
+    from curiobot.chat.sim.oracle import Oracle
+    from curiobot.chat.sim.readers import DEFAULT_PANEL
     from curiobot.core.bound import lower_bound
     from curiobot.core.engine import Engine
 

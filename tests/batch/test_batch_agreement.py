@@ -12,7 +12,7 @@ import numpy as np
 
 from curiobot.chat.batch.config import SceneTask
 from curiobot.chat.batch.runner import PreparedScene, initial_objects, prepare
-from curiobot.chat.oracle import Oracle
+from curiobot.chat.sim.oracle import Oracle
 from curiobot.core.answer import Answer
 from curiobot.core.knowledge import KnowledgeBase
 from curiobot.core.readings.paper import CandidateIndex

@@ -5,11 +5,11 @@ from __future__ import annotations
 import numpy as np
 
 from curiobot.chat.batch.config import BatchConfig, SceneTask
-from curiobot.chat.batch.human import OracleHuman, meaning_of_reply
 from curiobot.chat.batch.runner import initial_objects, prepare
 from curiobot.chat.batch.verify import VerifyingEngine
 from curiobot.chat.conversation import Conversation, Meaning, Policy, Reply, Robot
-from curiobot.chat.oracle import Oracle
+from curiobot.chat.sim.human import OracleHuman, meaning_of_reply
+from curiobot.chat.sim.oracle import Oracle
 from curiobot.core import ours
 from curiobot.core.answer import Answer
 from curiobot.core.bound import lower_bound
@@ -19,7 +19,7 @@ from curiobot.core.strategies import get_strategy
 
 
 def test_cover_is_registered_and_in_all() -> None:
-    from curiobot.chat.commands.batch_cmd import strategies_from
+    from curiobot.chat.cli.batch import strategies_from
 
     assert get_strategy("cover") is ours.cover
     assert strategies_from("all") == ("proposed", "infogain", "unambiguity", "random", "cover")

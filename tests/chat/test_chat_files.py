@@ -20,8 +20,8 @@ import pytest
 from chat_driver import PipedChat, chat_env, run_curiobot
 
 from curiobot.chat.cli import main
-from curiobot.chat.commands.kb_cmd import rows_of
-from curiobot.chat.oracle import Oracle
+from curiobot.chat.cli.kb import rows_of
+from curiobot.chat.sim.oracle import Oracle
 from curiobot.core.memory import Memory
 from curiobot.scenes.bundled import load_bundled
 from curiobot.scenes.generator import scene_for_seed

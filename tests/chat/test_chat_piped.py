@@ -19,9 +19,9 @@ import numpy as np
 import pytest
 from chat_driver import QUESTION, PipedChat, chat_env, run_curiobot
 
-from curiobot.chat.oracle import Oracle
-from curiobot.chat.readers import DEFAULT_PANEL
 from curiobot.chat.session import DEFAULT_KNOWS
+from curiobot.chat.sim.oracle import Oracle
+from curiobot.chat.sim.readers import DEFAULT_PANEL
 from curiobot.core.bound import lower_bound
 from curiobot.core.knowledge import KnowledgeBase
 from curiobot.core.memory import Memory

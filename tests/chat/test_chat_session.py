@@ -116,7 +116,7 @@ def test_rich_display_draws_bars_and_tables(tmp_path: Path) -> None:
     from rich.console import Console
 
     from curiobot.chat.conversation import RobotLine
-    from curiobot.chat.terminal import Display
+    from curiobot.chat.ui.display import Display
 
     stdin = io.BufferedReader(io.BytesIO(b""))
     session = build_session(ChatOptions(), stdin=stdin, stdout=io.StringIO(), interactive=False)

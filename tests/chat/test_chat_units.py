@@ -12,10 +12,12 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from curiobot.chat import ui_text
 from curiobot.chat.conversation import QuestionRecord, RobotLine
 from curiobot.chat.errors import UsageError
-from curiobot.chat.humans import (
+from curiobot.chat.persistence import EventLog, atomic_write_text, check_writable_target
+from curiobot.chat.ui import text as ui_text
+from curiobot.chat.ui.display import HALF_BLOCK, SceneDrawing, fit_cells, half_block_rows
+from curiobot.chat.ui.humans import (
     MAX_REPLY_CHARS,
     OracleHuman,
     PipedHuman,
@@ -24,8 +26,6 @@ from curiobot.chat.humans import (
     history_path,
     state_dir,
 )
-from curiobot.chat.persistence import EventLog, atomic_write_text, check_writable_target
-from curiobot.chat.terminal import HALF_BLOCK, SceneDrawing, fit_cells, half_block_rows
 
 # --------------------------------------------------------------------------- cleaning input
 

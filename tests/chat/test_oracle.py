@@ -16,7 +16,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from curiobot.chat.oracle import Labels, Oracle, OracleError
+from curiobot.chat.sim.oracle import Labels, Oracle, OracleError
 from curiobot.scenes.model import Scene, SceneObject
 from curiobot.scenes.relations import relations
 
@@ -368,10 +368,12 @@ def test_bad_settings_are_refused(options: dict[str, object]) -> None:
 
 
 def test_oracle_never_imports_core() -> None:
-    source = Path(__file__).parents[2] / "chat" / "oracle.py"
-    tree = ast.parse(source.read_text("utf-8"))
+    room = Path(__file__).parents[2] / "chat" / "sim"
+    trees = [ast.parse(source.read_text("utf-8")) for source in sorted(room.glob("*.py"))]
+    assert len(trees) >= 3, "the simulated human's room has its oracle, readers and speaker"
     imported = [
         name
+        for tree in trees
         for node in ast.walk(tree)
         if isinstance(node, ast.Import | ast.ImportFrom)
         for name in (
@@ -382,7 +384,7 @@ def test_oracle_never_imports_core() -> None:
     assert not [n for n in imported if n.startswith(("curiobot.core", "core"))]
     code = (
         "import sys, numpy as np\n"
-        "from curiobot.chat.oracle import Oracle\n"
+        "from curiobot.chat.sim.oracle import Oracle\n"
         "from curiobot.scenes.model import Scene, SceneObject\n"
         "s = Scene(90, 90, (SceneObject(0, 10, 10, 'red', 'circle', 1, 0),"
         " SceneObject(1, 80, 80, 'blue', 'star', 1, 0)))\n"

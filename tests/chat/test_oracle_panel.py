@@ -9,8 +9,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from curiobot.chat.oracle import Oracle, OracleError, Order
-from curiobot.chat.readers import (
+from curiobot.chat.sim.oracle import Oracle, OracleError, Order
+from curiobot.chat.sim.readers import (
     DEFAULT_PANEL,
     GradedReader,
     NearestReader,

@@ -7,7 +7,7 @@ import re
 import numpy as np
 import pytest
 
-from curiobot.chat.oracle import (
+from curiobot.chat.sim.oracle import (
     Labels,
     Oracle,
     article,

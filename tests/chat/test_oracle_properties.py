@@ -12,7 +12,7 @@ import numpy as np
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from curiobot.chat.oracle import Oracle
+from curiobot.chat.sim.oracle import Oracle
 from curiobot.scenes.model import Scene, SceneObject
 from curiobot.scenes.relations import region_of, relations_by_id
 

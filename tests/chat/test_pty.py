@@ -20,7 +20,7 @@ import pexpect
 import pytest
 from chat_driver import PipedChat, chat_env, curiobot
 
-from curiobot.chat.oracle import Oracle
+from curiobot.chat.sim.oracle import Oracle
 from curiobot.scenes.bundled import load_bundled
 
 # Escape sequences rich and prompt_toolkit write; stripped before matching.

@@ -27,7 +27,7 @@ import numpy as np
 import pytest
 from chat_driver import curiobot
 
-from curiobot.chat.oracle import Oracle
+from curiobot.chat.sim.oracle import Oracle
 from curiobot.scenes.bundled import load_bundled
 from curiobot.scenes.palette import DEFAULT_COLORS
 from curiobot.scenes.shapes import SHAPES

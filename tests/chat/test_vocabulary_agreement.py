@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from curiobot.chat.oracle import INTENTS, Oracle
+from curiobot.chat.sim.oracle import INTENTS, Oracle
 from curiobot.nlu import load_parser
 from curiobot.scenes.generator import scene_for_seed
 from curiobot.scenes.palette import EXTENDED_COLORS

@@ -30,7 +30,7 @@ import numpy as np
 import pytest
 
 if TYPE_CHECKING:
-    from curiobot.chat.oracle import Oracle
+    from curiobot.chat.sim.oracle import Oracle
 
 HERE = Path(__file__).resolve().parent
 QUESTION = "What is the"
@@ -38,7 +38,7 @@ QUESTION = "What is the"
 
 def oracle_for(objects: int | None = None, seed: int = 0, bundled: str | None = None) -> Oracle:
     """The simulated human of a generated (or bundled) scene."""
-    from curiobot.chat.oracle import Oracle
+    from curiobot.chat.sim.oracle import Oracle
 
     if bundled is not None:
         from curiobot.scenes.bundled import load_bundled

@@ -140,8 +140,8 @@ def test_ctrl_c_mid_conversation_stops_the_batch_it_is_not_a_quit(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     """--jobs 1 runs in-process: Ctrl-C in a conversation used to count as the human leaving."""
-    from curiobot.chat.batch.human import OracleHuman
     from curiobot.chat.cli import main
+    from curiobot.chat.sim.human import OracleHuman
 
     real_act = OracleHuman.act
     calls = {"n": 0}

@@ -236,7 +236,7 @@ def test_forget_of_a_two_word_label_and_of_white(
 
 
 def test_tab_completion_after_forget_offers_only_what_can_be_forgotten() -> None:
-    from curiobot.chat.humans import ReplyCompleter
+    from curiobot.chat.ui.humans import ReplyCompleter
 
     known = ["black", "pink", "pink star", "star", "white"]
     completer = ReplyCompleter(

@@ -1,4 +1,4 @@
-"""One module per `curiobot` subcommand (see curiobot.chat.cli)."""
+"""Argument types the subcommands share: one-line errors, never a traceback."""
 
 from __future__ import annotations
 

@@ -28,9 +28,9 @@ from typing import IO, TYPE_CHECKING
 
 import numpy as np
 
-from curiobot.chat import ui_text
 from curiobot.chat.conversation import QuietObserver, Reply, RobotLine
 from curiobot.chat.sanitize import terminal_safe
+from curiobot.chat.ui import text as ui_text
 
 if TYPE_CHECKING:
     from rich.console import Console, ConsoleOptions, RenderResult

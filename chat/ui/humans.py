@@ -32,7 +32,7 @@ if TYPE_CHECKING:
     from prompt_toolkit.completion import CompleteEvent, Completion
     from prompt_toolkit.document import Document
 
-    from curiobot.chat.oracle import Oracle
+    from curiobot.chat.sim.oracle import Oracle
 
 #: Longest reply the robot reads, in characters.
 MAX_REPLY_CHARS = 2000
@@ -54,7 +54,7 @@ def clean_reply(text: str) -> str:
 
 
 def _too_long(notice: Notice | None, size: int) -> None:
-    from curiobot.chat import ui_text
+    from curiobot.chat.ui import text as ui_text
 
     if notice is not None:
         notice(ui_text.line("reply_too_long", size=f"{size:,}", limit=f"{MAX_REPLY_CHARS:,}"))
@@ -281,7 +281,7 @@ class OracleHuman:
                 return Reply(self._oracle.answer(self._question).text)
             except ValueError:
                 pass  # OracleError: a question outside the grammar it reads
-        from curiobot.chat import ui_text
+        from curiobot.chat.ui import text as ui_text
 
         if self._notice is not None:
             self._notice(ui_text.line("oracle_gives_up"))

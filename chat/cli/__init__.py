@@ -14,15 +14,8 @@ from collections.abc import Sequence
 from importlib.metadata import PackageNotFoundError, version
 from typing import NoReturn
 
-#: Subcommand modules under curiobot.chat.commands, in --help order.
-COMMANDS: tuple[str, ...] = (
-    "chat_cmd",
-    "scene_cmd",
-    "parse_cmd",
-    "kb_cmd",
-    "batch_cmd",
-    "replay_cmd",
-)
+#: Subcommand modules under curiobot.chat.cli, in --help order.
+SUBCOMMANDS: tuple[str, ...] = ("chat", "scene", "parse", "kb", "batch", "replay")
 
 
 class _Parser(argparse.ArgumentParser):
@@ -46,8 +39,8 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--version", action="version", version=f"curiobot {_version()}")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
-    for module in COMMANDS:
-        importlib.import_module(f"curiobot.chat.commands.{module}").add_parser(sub)
+    for module in SUBCOMMANDS:
+        importlib.import_module(f"curiobot.chat.cli.{module}").add_parser(sub)
     return parser
 
 

@@ -19,7 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 from curiobot.chat.conversation import Meaning, Reply, RobotLine
-from curiobot.chat.oracle import Oracle, OracleReply
+from curiobot.chat.sim.oracle import Oracle, OracleReply
 
 #: Robot line kinds that mean "your reply gave me nothing usable, try again".
 RETRY_KINDS = frozenset({"hint", "help"})

@@ -16,7 +16,7 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from curiobot.chat.commands import seed
+from curiobot.chat.cli.args import seed
 from curiobot.chat.session import DEFAULT_KNOWS, ObserverFactory
 
 if TYPE_CHECKING:

@@ -36,7 +36,7 @@ import numpy as np
 from curiobot.scenes.relations import regions, relations
 
 if TYPE_CHECKING:
-    from curiobot.chat.oracle import Context, Description, LocalItem
+    from curiobot.chat.sim.oracle import Context, Description, LocalItem
     from curiobot.scenes.model import Scene
 
 #: Axis of each direction as the vector landmark -> object (y grows downwards).

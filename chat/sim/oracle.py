@@ -41,7 +41,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from curiobot.chat.readers import PaperReader, PersonModel, SceneGeometry
+from curiobot.chat.sim.readers import PaperReader, PersonModel, SceneGeometry
 from curiobot.scenes.model import Scene, SceneObject
 from curiobot.scenes.palette import DEFAULT_COLORS, EXTENDED_COLORS
 from curiobot.scenes.shapes import SHAPES

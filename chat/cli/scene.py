@@ -12,7 +12,7 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from curiobot.chat.commands import seed
+from curiobot.chat.cli.args import seed
 from curiobot.chat.errors import UsageError
 
 
