@@ -1,4 +1,4 @@
-"""NLU: turns a human's free-text reply into an intent and color, shape and object labels.
+"""NLU: turns a human's free-text reply into an intent and feature and object labels.
 
 `load_parser().parse(text, expect)` is the whole interface; see nlu/parser.py.
 Importing this package is cheap: spaCy loads when the first Parser is built.
@@ -7,11 +7,10 @@ nlu/ is generic: it imports nothing from scenes/, core/ or chat/.
 
 from curiobot.nlu.cues import CueBook, load_cues
 from curiobot.nlu.lexicon import Lexicon, LexiconError, Term, load_lexicon
-from curiobot.nlu.parse import EXPECTS, INTENTS, Expect, Intent, Parse
+from curiobot.nlu.parse import INTENTS, Expect, Intent, Parse, expects
 from curiobot.nlu.parser import MAX_REPLY_CHARS, Parser, load_parser
 
 __all__ = [
-    "EXPECTS",
     "INTENTS",
     "MAX_REPLY_CHARS",
     "CueBook",
@@ -22,6 +21,7 @@ __all__ = [
     "Parse",
     "Parser",
     "Term",
+    "expects",
     "load_cues",
     "load_lexicon",
     "load_parser",

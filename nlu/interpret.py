@@ -84,6 +84,8 @@ _LISTING = frozenset({"or", "nor"})
 _DENY = frozenset({"deny"})
 _AFFIRM = frozenset({"affirm"})
 MAX_RUN = 3
+#: Label roles that are not a feature's label: lexicon terms of their own kinds.
+_NOT_FEATURES = frozenset({"choice", "intensifier"})
 
 Status = Literal["asserted", "unconfirmed", "choice"]
 
@@ -150,10 +152,15 @@ def _is_word(item: Item, texts: frozenset[str]) -> bool:
     return item.kind in ("word", "cue") and item.text in texts
 
 
+def _is_feature(item: Item) -> bool:
+    """Whether an item is the label of a feature (a color, a shape, a size, ...)."""
+    return item.kind == "label" and item.role not in _NOT_FEATURES
+
+
 def _noun_phrase_end(clause: Sequence[Item], j: int) -> tuple[int, bool]:
     """Where the noun phrase starting at j ends, and whether there is one.
 
-    A phrase is a determiner, modifiers and colors, then a head (a shape, "one",
+    A phrase is a determiner, modifiers and adjectives (colors, sizes), then a head (a shape, "one",
     "object", a noun). Without a determiner a head is needed: "close to red"
     is a hedge, not a landmark.
     """
@@ -168,7 +175,7 @@ def _noun_phrase_end(clause: Sequence[Item], j: int) -> tuple[int, bool]:
         if _is_cue(item, "frame", _HEADS) or (item.kind == "word" and item.noun):
             return j + 1, True
         if (
-            (item.kind == "label" and item.role in ("color", "intensifier"))
+            (item.kind == "label" and item.role not in ("shape", "choice"))
             or _is_cue(item, "modifier")
             or (item.kind == "word" and item.adjective)
         ):
@@ -321,6 +328,8 @@ class _Reader:
         self, clause: Sequence[Item], ks: Sequence[int], negated: Sequence[bool]
     ) -> Said | None:
         """The slot one run of new words fills, given its neighbours and the question."""
+        if self.expect not in (None, "object", "color", "shape"):
+            return None  # the other features' labels are a closed set ("size": small, large)
         run = [clause[k] for k in ks]
         head = run[-1]
         before = clause[ks[0] - 1] if ks[0] > 0 else None
@@ -384,9 +393,14 @@ def _starts_clause(clause: Clause, roles: frozenset[str]) -> bool:
 
 
 def _labels_of(clause: Sequence[Item], negated: Sequence[bool], lexicon: Lexicon) -> list[Said]:
-    """The lexicon labels (and choices) a clause says, negated ones included."""
+    """The lexicon labels (and choices) a clause says, negated ones included.
+
+    A clause about the conversation ("my screen is too small": a `meta` noun)
+    gives no label of the closed features: its sizes describe the screen.
+    """
     out: list[Said] = []
     skip = -1
+    about_us = any(_is_cue(it, "meta") for it in clause)
     for k, item in enumerate(clause):
         if k == skip or item.kind != "label":
             continue
@@ -404,14 +418,16 @@ def _labels_of(clause: Sequence[Item], negated: Sequence[bool], lexicon: Lexicon
         elif item.role == "choice" and not negated[k]:
             candidates = lexicon.choices.get(item.label, ())
             out.append(Said(item.start, "shape", item.label, False, False, "choice", candidates))
+        elif _is_feature(item) and not about_us:  # a closed feature: "big" is the size large
+            out.append(Said(item.start, item.role, item.label, negated[k], False))
     return out
 
 
 def _label_groups(clause: Sequence[Item]) -> list[list[int]]:
-    """Indices of runs of adjacent color and shape labels: one noun phrase's labels each."""
+    """Indices of runs of adjacent feature labels: one noun phrase's labels each."""
     groups: list[list[int]] = []
     for k, item in enumerate(clause):
-        if item.kind == "label" and item.role in ("color", "shape"):
+        if _is_feature(item):
             if groups and groups[-1][-1] == k - 1:
                 groups[-1].append(k)
             else:
@@ -425,9 +441,7 @@ def _group(clause: Sequence[Item], ks: Sequence[int]) -> tuple[tuple[str, str], 
 
 def context_of(items: Sequence[Item], expect: Expect) -> Context:
     """The labels a question's text holds, for recognising echoes in its replies."""
-    labels = frozenset(
-        (it.role, it.label) for it in items if it.kind == "label" and it.role in ("color", "shape")
-    )
+    labels = frozenset((it.role, it.label) for it in items if _is_feature(it))
     landmarks: set[tuple[tuple[str, str], ...]] = set()
     for clause in split_clauses(items):
         marks = landmark_marks(clause.items)
@@ -515,7 +529,7 @@ def interpret(
             continue  # labels there point at an object; they answer nothing
         landmarks = landmark_marks(clause.items)
         for item, mark in zip(clause.items, landmarks, strict=True):
-            if mark and item.kind == "label" and item.role in ("color", "shape"):
+            if mark and _is_feature(item):
                 echoes.append((item.role, item.label))
         if context is not None and context.landmarks:
             repeated = _question_echoes(clause.items, context, expect)
@@ -530,8 +544,8 @@ def interpret(
         for s in _labels_of(kept, negated, lexicon):
             echoed = (
                 context is not None
-                and expect in ("color", "shape")
-                and s.kind in ("color", "shape")
+                and expect not in (None, "object")
+                and s.kind != "object"
                 and s.kind != expect
                 and (s.kind, s.label) in context.labels
             )
@@ -556,6 +570,7 @@ def interpret(
             competing = True
         chosen[s.kind] = s
     asserted = {k: s for k, s in chosen.items() if s.status == "asserted"}
+    features = tuple((k, asserted[k].label) for k in lexicon.features if k in asserted)
     color = asserted["color"].label if "color" in asserted else None
     shape = asserted["shape"].label if "shape" in asserted else None
     if color is not None and shape is not None:
@@ -566,7 +581,7 @@ def interpret(
     choices = Labels.of(
         ("shape", c) for s in chosen.values() if s.status == "choice" for c in s.candidates
     )
-    kept_labels = {("color", color), ("shape", shape), ("object", obj)}
+    kept_labels = {*features, ("object", obj)}
     negated_labels = Labels.of(
         (s.kind, s.label) for s in said if s.negated and (s.kind, s.label) not in kept_labels
     )
@@ -575,7 +590,7 @@ def interpret(
             s.label for s in asserted.values() if s.new and (s.kind != "object" or obj == s.label)
         )
     )
-    has_label = obj is not None or color is not None or shape is not None
+    has_label = obj is not None or bool(features)
     gives = has_label or bool(unconfirmed) or bool(choices)
     echo_labels = Labels.of(echoes)
 
@@ -618,8 +633,7 @@ def interpret(
     corrected = taken_back or any(s.negated for s in said)
     return Parse(
         intent=intent,
-        color=color,
-        shape=shape,
+        features=features,
         object=obj,
         hedged=hedged,
         corrected=corrected,

@@ -1,4 +1,4 @@
-"""The label vocabulary: which words name colors and shapes, and their canonical labels.
+"""The label vocabulary: which words name colors, shapes and sizes, and their canonical labels.
 
 The vocabulary is data (nlu/data/lexicon.toml), so that adding a color or a
 synonym never means touching the parser. Every surface form a reply may use
@@ -11,15 +11,18 @@ about instead of guessing.
 
 from __future__ import annotations
 
+import functools
 import tomllib
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
 from types import MappingProxyType
-from typing import Literal
 
-Kind = Literal["color", "shape", "intensifier", "choice"]
+#: A term's kind: a feature's name ("color", "shape", "size"), "intensifier" or "choice".
+Kind = str
+#: Kinds a `[features.NAME]` table may not take: they mean something else.
+RESERVED_KINDS = frozenset({"color", "shape", "intensifier", "choice", "object"})
 
 
 class LexiconError(ValueError):
@@ -62,15 +65,22 @@ class Lexicon:
     plurals: Mapping[str, str]  # plural form -> singular form, for the lemmatizer
     shade_bases: Mapping[str, str]  # shade label -> base color ("light blue" -> "blue")
     choices: Mapping[str, tuple[str, ...]] = field(default_factory=dict)  # choice -> shapes
+    #: Features beyond color and shape, in file order ("size"), and their labels.
+    extra: Mapping[str, frozenset[str]] = field(default_factory=dict)
+
+    @property
+    def features(self) -> tuple[str, ...]:
+        """Every feature the lexicon names labels of: color, shape, then the extra ones."""
+        return ("color", "shape", *self.extra)
 
     def term(self, word: str) -> Term | None:
         """The term a surface form names, if any (case and hyphens ignored)."""
         return self.terms.get(normalize_phrase(word))
 
     def canonical(self, word: str) -> str | None:
-        """The canonical label of a color or shape form ("gray" -> "grey"), else None."""
+        """The canonical label of a feature's form ("gray" -> "grey", "big" -> "large")."""
         term = self.term(word)
-        return term.label if term is not None and term.kind in ("color", "shape") else None
+        return term.label if term is not None and term.kind in self.features else None
 
     def is_color(self, word: str) -> bool:
         term = self.term(word)
@@ -164,6 +174,16 @@ def build_lexicon(data: Mapping[str, object]) -> Lexicon:
         add(many, "shape", term.label)
         plurals[normalize_phrase(many)] = normalize_phrase(one)
 
+    extra: dict[str, frozenset[str]] = {}
+    for feature, table in _table(data, "features").items():
+        if feature in RESERVED_KINDS or not feature.isalpha() or not isinstance(table, dict):
+            raise LexiconError(f"lexicon: [features.{feature}] must be a table of a new feature")
+        for label, variants in table.items():
+            canon = normalize_phrase(label)
+            for form in [canon, *map(normalize_phrase, _strings(variants, f"{feature}.{label}"))]:
+                add(form, feature, canon)
+        extra[feature] = frozenset(normalize_phrase(label) for label in table)
+
     choices: dict[str, tuple[str, ...]] = {}
     for name, candidates in _table(data, "choices").items():
         canon = normalize_phrase(name)
@@ -187,6 +207,7 @@ def build_lexicon(data: Mapping[str, object]) -> Lexicon:
         plurals=MappingProxyType(plurals),
         shade_bases=MappingProxyType(shade_bases),
         choices=MappingProxyType(choices),
+        extra=MappingProxyType(extra),
     )
 
 
@@ -205,6 +226,12 @@ def read_data(name: str, path: Path | None = None) -> dict:
 def load_lexicon(path: Path | None = None) -> Lexicon:
     """Load the bundled lexicon, or the TOML file at `path`."""
     return build_lexicon(read_data("lexicon", path))
+
+
+@functools.cache
+def bundled_features() -> tuple[str, ...]:
+    """The features of the bundled lexicon: the keys every parse's JSON lists."""
+    return load_lexicon().features
 
 
 def words_of(phrases: Iterable[str]) -> set[str]:

@@ -6,9 +6,13 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from typing import Literal
 
+from curiobot.nlu.lexicon import bundled_features
+
 Intent = Literal["answer", "dont_know", "clarify", "affirm", "deny", "quit", "help", "none"]
-Expect = Literal["object", "color", "shape"] | None
-Kind = Literal["color", "shape", "object"]
+#: What a question asks for: "object", or a feature of the lexicon ("color", "shape", "size").
+Expect = str | None
+#: A label's kind: a feature's name, or "object".
+Kind = str
 Polarity = Literal["yes", "no"] | None
 
 INTENTS: tuple[Intent, ...] = (
@@ -21,38 +25,65 @@ INTENTS: tuple[Intent, ...] = (
     "help",
     "none",
 )
-EXPECTS: tuple[str, ...] = ("object", "color", "shape")
-KINDS: tuple[Kind, ...] = ("color", "shape", "object")
+OBJECT = "object"
+
+
+def expects() -> tuple[str, ...]:
+    """What a question may ask for with the bundled lexicon: "object", then every feature."""
+    return (OBJECT, *bundled_features())
+
+
+def _kinds(present: Iterable[str]) -> list[str]:
+    """The bundled features, any other feature present, and "object" last: JSON keys in order."""
+    return list(dict.fromkeys([*bundled_features(), *present, OBJECT]))
 
 
 @dataclass(frozen=True)
 class Labels:
-    """Labels sorted by kind: colors, shapes and (non-compositional or whole) objects."""
+    """Labels sorted by kind: each feature's, and (non-compositional or whole) objects'."""
 
-    color: tuple[str, ...] = ()
-    shape: tuple[str, ...] = ()
-    object: tuple[str, ...] = ()
+    groups: tuple[tuple[str, tuple[str, ...]], ...] = ()
 
     @classmethod
     def of(cls, pairs: Iterable[tuple[str, str]]) -> Labels:
         """From (kind, label) pairs, each label once per kind, in order."""
-        pairs = list(pairs)
-        if not pairs:
-            return NO_LABELS
-        by_kind: dict[str, dict[str, None]] = {kind: {} for kind in KINDS}
+        by_kind: dict[str, dict[str, None]] = {}
         for kind, label in pairs:
-            by_kind[kind][label] = None
-        return cls(*(tuple(by_kind[kind]) for kind in KINDS))
+            by_kind.setdefault(kind, {})[label] = None
+        if not by_kind:
+            return NO_LABELS
+        order = _kinds(by_kind)
+        return cls(tuple((k, tuple(by_kind[k])) for k in order if k in by_kind))
+
+    def get(self, kind: str) -> tuple[str, ...]:
+        """The labels of one kind ("color", "size", "object"), in order."""
+        for name, labels in self.groups:
+            if name == kind:
+                return labels
+        return ()
+
+    @property
+    def color(self) -> tuple[str, ...]:
+        return self.get("color")
+
+    @property
+    def shape(self) -> tuple[str, ...]:
+        return self.get("shape")
+
+    @property
+    def object(self) -> tuple[str, ...]:
+        return self.get(OBJECT)
 
     def __bool__(self) -> bool:
-        return bool(self.color or self.shape or self.object)
+        return bool(self.groups)
 
     def flat(self) -> tuple[str, ...]:
-        """Every label, colors first."""
-        return (*self.color, *self.shape, *self.object)
+        """Every label, in kind order (features, then objects)."""
+        return tuple(label for _, labels in self.groups for label in labels)
 
     def to_json(self) -> dict[str, list[str]]:
-        return {"color": list(self.color), "shape": list(self.shape), "object": list(self.object)}
+        present = dict(self.groups)
+        return {k: list(present.get(k, ())) for k in _kinds(present)}
 
 
 NO_LABELS = Labels()
@@ -64,8 +95,10 @@ class Parse:
 
     Labels to learn (SPEC's keys):
 
-    - `color`, `shape`: canonical labels the reply gives for the object asked
-      about. `object` is "<color> <shape>" when both are given, a
+    - `features`: the canonical label of every feature the reply gives for
+      the object asked about, as (feature, label) pairs in the lexicon's
+      order; `color`, `shape` and `label(feature)` read them. `object` is
+      "<color> <shape>" when both are given, a
       non-compositional label ("mug") when the reply named the thing by words
       outside the lexicon, else None. None of them is ever a label the reply
       negated, a label of a landmark ("below the cross"), or a word that
@@ -103,8 +136,7 @@ class Parse:
     """
 
     intent: Intent
-    color: str | None = None
-    shape: str | None = None
+    features: tuple[tuple[str, str], ...] = ()
     object: str | None = None
     hedged: bool = False
     corrected: bool = False
@@ -117,9 +149,24 @@ class Parse:
     echoes: Labels = NO_LABELS
     polarity: Polarity = None
 
+    def label(self, feature: str) -> str | None:
+        """The label the reply gives for one feature ("color", "size"), or None."""
+        for name, label in self.features:
+            if name == feature:
+                return label
+        return None
+
+    @property
+    def color(self) -> str | None:
+        return self.label("color")
+
+    @property
+    def shape(self) -> str | None:
+        return self.label("shape")
+
     @property
     def has_label(self) -> bool:
-        return self.color is not None or self.shape is not None or self.object is not None
+        return bool(self.features) or self.object is not None
 
     @property
     def needs_question(self) -> bool:
@@ -127,11 +174,12 @@ class Parse:
         return bool(self.unconfirmed or self.choices)
 
     def to_json(self) -> dict[str, object]:
-        """The `curiobot parse` object: SPEC's four keys, then the flags and the rest."""
-        return {
-            "intent": self.intent,
-            "color": self.color,
-            "shape": self.shape,
+        """The `curiobot parse` object: SPEC's keys (intent, every feature of the lexicon,
+        object), then the flags and the rest."""
+        given = dict(self.features)
+        doc: dict[str, object] = {"intent": self.intent}
+        doc |= {kind: given.get(kind) for kind in _kinds(given) if kind != OBJECT}
+        return doc | {
             "object": self.object,
             "hedged": self.hedged,
             "corrected": self.corrected,

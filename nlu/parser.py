@@ -14,7 +14,7 @@ from curiobot.nlu.cues import CueBook, load_cues
 from curiobot.nlu.interpret import Context, context_of, interpret
 from curiobot.nlu.lexicon import Lexicon, load_lexicon
 from curiobot.nlu.normalize import clean
-from curiobot.nlu.parse import EXPECTS, Expect, Parse
+from curiobot.nlu.parse import OBJECT, Expect, Parse
 from curiobot.nlu.pipeline import Pipeline
 
 #: Replies longer than this are refused unparsed: Parse(intent="none",
@@ -22,15 +22,8 @@ from curiobot.nlu.pipeline import Pipeline
 #: time of one parse bounded (spaCy itself refuses 1,000,000 characters).
 MAX_REPLY_CHARS = 20_000
 
-#: The word of a question that says what it asks for: its first of these.
-_TYPE_WORD = re.compile(r"\b(colou?r|shape|label|object)\b")
-_TYPES: dict[str, Expect] = {
-    "color": "color",
-    "colour": "color",
-    "shape": "shape",
-    "label": "object",
-    "object": "object",
-}
+#: Words of a question that say what it asks for, beside the features' own names.
+_TYPE_WORDS: dict[str, str] = {"colour": "color", "label": OBJECT, "object": OBJECT}
 
 
 class Parser:
@@ -40,6 +33,12 @@ class Parser:
         self.lexicon: Lexicon = lexicon if lexicon is not None else load_lexicon()
         self.cues: CueBook = cues if cues is not None else load_cues()
         self._pipeline = Pipeline(self.lexicon, self.cues)
+        #: What a question may ask for: "object" or one of the lexicon's features.
+        self.expects: tuple[str, ...] = (OBJECT, *self.lexicon.features)
+        types = {**{f: f for f in self.lexicon.features}, **_TYPE_WORDS}
+        self._types = types
+        # The first of these words in a question says what it asks for.
+        self._type_word = re.compile(r"\b(" + "|".join(map(re.escape, types)) + r")\b")
         # The chat asks the same question again after "which one?"; its
         # analysis is kept rather than redone.
         self._context = functools.lru_cache(maxsize=256)(self._context_uncached)
@@ -57,8 +56,10 @@ class Parser:
         ValueError for an unknown `expect` and TypeError for a text or
         question that is not a str; every str gives a Parse.
         """
-        if expect is not None and expect not in EXPECTS:
-            raise ValueError(f"expect must be one of {', '.join(EXPECTS)} or None, not {expect!r}")
+        if expect is not None and expect not in self.expects:
+            raise ValueError(
+                f"expect must be one of {', '.join(self.expects)} or None, not {expect!r}"
+            )
         if not isinstance(text, str):
             raise TypeError(f"text must be a str, not {type(text).__name__}")
         if question is not None and not isinstance(question, str):
@@ -85,8 +86,8 @@ class Parser:
 
     def _context_uncached(self, question: str) -> Context:
         cleaned = clean(question)
-        found = _TYPE_WORD.search(cleaned)
-        expect = _TYPES[found.group(1)] if found else None
+        found = self._type_word.search(cleaned)
+        expect = self._types[found.group(1)] if found else None
         return context_of(self._pipeline.analyze(cleaned), expect)
 
 

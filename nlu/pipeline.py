@@ -30,7 +30,7 @@ The result is a flat list of `Item`s, which nlu/interpret.py reads.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Callable, Iterable
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any, Literal
 
@@ -55,37 +55,31 @@ NUMERAL = "#num"
 #: Characters of a token that ends a clause ("red, no, blue"; "red... sorry").
 _CLAUSE_PUNCT = frozenset(",.;:!?-()[]{}")
 
-# Match priority when two matches cover the same tokens with the same length:
-# lexicon terms first, then intent cues (the more specific first), then the rest.
-_PRIORITY: dict[str, int] = {
-    name: rank
-    for rank, name in enumerate(
-        (
-            "color",
-            "shape",
-            "choice",
-            "intensifier",
-            "clarify",
-            "dont_know",
-            "help",
-            "quit",
-            "deny",
-            "affirm",
-            "chitchat",
-            "hedge",
-            "correction",
-            "negator",
-            "relation",
-            "assertion",
-            "break",
-            "meta",
-            "modifier",
-            "frame",
-        )
-    )
-}
-assert set(_PRIORITY) == {"color", "shape", "choice", "intensifier", *ROLES}
-_LABEL_KEYS = frozenset({"color", "shape", "choice", "intensifier"})
+#: Cue roles in match priority, after the lexicon's terms (the more specific first).
+_CUE_PRIORITY: tuple[str, ...] = (
+    "clarify",
+    "dont_know",
+    "help",
+    "quit",
+    "deny",
+    "affirm",
+    "chitchat",
+    "hedge",
+    "correction",
+    "negator",
+    "relation",
+    "assertion",
+    "break",
+    "meta",
+    "modifier",
+    "frame",
+)
+assert set(_CUE_PRIORITY) == set(ROLES)
+
+
+def label_keys(lexicon: Lexicon) -> tuple[str, ...]:
+    """The matcher keys of lexicon terms: every feature, then choices and intensifiers."""
+    return (*lexicon.features, "choice", "intensifier")
 
 
 @dataclass(frozen=True)
@@ -96,7 +90,7 @@ class Item:
     start: int  # first token index
     end: int  # one past the last token index
     text: str  # the normal forms of its tokens, joined by spaces
-    # label: color/shape/choice/intensifier; cue: its role;
+    # label: a feature (color/shape/size), choice or intensifier; cue: its role;
     # word: content/stop/mash/number/novel (not English, but spelled like it)
     role: str
     label: str = ""  # label: the canonical label; word: its singular noun form, else itself
@@ -118,6 +112,11 @@ class Pipeline:
 
         self.lexicon = lexicon
         self.cues = cues
+        # Match priority when two matches cover the same tokens with the same
+        # length: lexicon terms first, then intent cues, then the rest.
+        keys = label_keys(lexicon)
+        self._label_keys = frozenset(keys)
+        self._priority = {name: rank for rank, name in enumerate((*keys, *_CUE_PRIORITY))}
         self.nlp: Language = spacy.blank("en")
         # The lookup lemmatizer's table from spacy-lookups-data, used as a plain
         # dict: spaCy's own lemmatizer component would store it as a hashed
@@ -211,7 +210,7 @@ class Pipeline:
                 doc = self._pattern(variant)
                 norms = tuple(t.norm_ for t in doc)
                 other = seen.get(norms)
-                if other is not None and other != key and key not in _LABEL_KEYS:
+                if other is not None and other != key and key not in self._label_keys:
                     raise LexiconError(f"cues: {variant!r} is both {other} and {key}")
                 seen[norms] = key
                 by_key.setdefault(key, []).append(doc)
@@ -222,7 +221,7 @@ class Pipeline:
             for phrase in self.cues.of(role):
                 add(role, phrase)
         for key, docs in by_key.items():
-            (self.matcher if key in _LABEL_KEYS else self.cue_matcher).add(key, docs)
+            (self.matcher if key in self._label_keys else self.cue_matcher).add(key, docs)
 
     # -- token normal forms -------------------------------------------------------
 
@@ -301,7 +300,7 @@ class Pipeline:
         found += [(strings[key], start, end) for key, start, end in self.cue_matcher(doc)]
         found += self._class_matches(doc)
         found += self._filler_free_matches(doc)
-        matches = sorted(found, key=lambda m: (m[1] - m[2], _PRIORITY[m[0]], m[1]))
+        matches = sorted(found, key=lambda m: (m[1] - m[2], self._priority[m[0]], m[1]))
         for key, start, end in matches:
             if any(taken[start:end]):
                 continue
@@ -409,7 +408,7 @@ class Pipeline:
         self, doc: Doc, key: str, start: int, end: int, ish: list[bool], fixed: list[bool]
     ) -> Item:
         text = " ".join(t.norm_ for t in doc[start:end])
-        if key in _LABEL_KEYS:
+        if key in self._label_keys:
             term: Term | None = self.lexicon.terms.get(text)
             return Item(
                 kind="label",
@@ -489,7 +488,3 @@ def _color_part(item: Item) -> bool:
         return item.role == "color" and not item.hedged
     return item.kind == "word" and item.role in OPEN_ROLES
 
-
-def phrases_in(items: Iterable[Item], role: str) -> list[Item]:
-    """The cue items of one role."""
-    return [it for it in items if it.kind == "cue" and it.role == role]

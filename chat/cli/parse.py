@@ -19,7 +19,6 @@ import sys
 from collections.abc import Iterator
 from typing import IO
 
-EXPECT_CHOICES = ("object", "color", "shape")
 _CHUNK = 1 << 16
 
 
@@ -35,9 +34,10 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.add_argument("text", metavar="TEXT", help='the reply, or "-" for one reply per stdin line')
     p.add_argument(
         "--expect",
-        choices=EXPECT_CHOICES,
+        metavar="KIND",
         default=None,
-        help="what the question asked for (default: the --question's type, else nothing)",
+        help="what the question asked for: object, or a feature such as color, shape or size "
+        "(default: the --question's type, else nothing)",
     )
     p.add_argument(
         "--question",
@@ -77,6 +77,12 @@ def run(args: argparse.Namespace) -> int:
     from curiobot.nlu import MAX_REPLY_CHARS, Parse, load_parser
 
     parser = load_parser()
+    if args.expect is not None and args.expect not in parser.expects:
+        # Checked here, not by argparse: the features are the lexicon's, read with the parser.
+        from curiobot.chat.errors import UsageError
+
+        kinds = ", ".join(parser.expects)
+        raise UsageError(f"--expect must be one of {kinds}, not {args.expect!r}")
     refused = Parse(intent="none", too_long=True).to_json()
     if args.text != "-":
         result = parser.parse(args.text, args.expect, question=args.question)

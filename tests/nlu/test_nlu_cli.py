@@ -44,10 +44,9 @@ def test_expect_changes_the_slot(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_bad_expect_is_usage_error(capsys: pytest.CaptureFixture[str]) -> None:
-    with pytest.raises(SystemExit) as info:
-        main(["parse", "red", "--expect", "size"])
-    assert info.value.code == 2
-    assert "invalid choice" in capsys.readouterr().err
+    assert main(["parse", "red", "--expect", "weight"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "--expect must be one of object, color, shape, size" in err
 
 
 def test_stdin_gives_one_line_per_line_empty_ones_included(

@@ -8,7 +8,7 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from curiobot.nlu import EXPECTS, INTENTS, MAX_REPLY_CHARS, Parse, Parser, load_parser
+from curiobot.nlu import INTENTS, MAX_REPLY_CHARS, Parse, Parser, expects, load_parser
 
 WORDS = [
     "red", "gray", "octagn", "plus", "not", "no", "it's", "isn't", "a", "the", "which",
@@ -56,14 +56,14 @@ def check_valid(result: Parse, parser: Parser) -> None:
 
 
 @settings(max_examples=150, suppress_health_check=[HealthCheck.too_slow], deadline=None)
-@given(text=replies(), expect=st.sampled_from([None, *EXPECTS]))
+@given(text=replies(), expect=st.sampled_from([None, *expects()]))
 def test_any_built_text_parses_to_a_valid_result(text: str, expect) -> None:
     parser = load_parser()
     check_valid(parser.parse(text, expect), parser)
 
 
 @settings(max_examples=150, deadline=None)
-@given(text=st.text(max_size=10_000), expect=st.sampled_from([None, *EXPECTS]))
+@given(text=st.text(max_size=10_000), expect=st.sampled_from([None, *expects()]))
 def test_any_unicode_text_parses_to_a_valid_result(text: str, expect) -> None:
     parser = load_parser()
     check_valid(parser.parse(text, expect), parser)
@@ -91,7 +91,7 @@ def test_unicode_that_grows_under_normalization_is_bounded(parser: Parser) -> No
 
 def test_bad_arguments_are_errors(parser: Parser) -> None:
     with pytest.raises(ValueError, match="expect"):
-        parser.parse("red", "size")  # type: ignore[arg-type]
+        parser.parse("red", "weight")
     with pytest.raises(TypeError):
         parser.parse(b"red")  # type: ignore[arg-type]
 
