@@ -109,12 +109,11 @@ def read_knowledge_file(path: Path) -> Memory | None:
 def check_fits(memory: Memory, path: Path, perceived: PerceivedScene) -> None:
     """Refuse a knowledge file whose vectors could never be compared with this scene's values."""
     from curiobot.core.errors import KnowledgeError
-    from curiobot.core.features import DEFAULT_FEATURES
+    from curiobot.core.features import FEATURES
 
     if not perceived.objects:
         return
-    first = perceived.objects[0]
-    dims = {f.name: len(f.value(first)) for f in DEFAULT_FEATURES}
+    dims = {name: len(f.values(perceived)[0]) for name, f in FEATURES.items()}
     try:
         memory.check_dimensions(dims)
     except KnowledgeError as exc:

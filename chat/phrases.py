@@ -63,7 +63,7 @@ def learned_line(update: Any, before: float, kb: KnowledgeBase) -> str:
     if not labels:
         return line("learned_nothing_new")
     text = line("learned", labels=" ".join(labels) if len(labels) <= 2 else join_words(labels))
-    n = update.implied
+    n = update.propagated
     if n == 1:
         text += " " + line("implies_object")
     elif n > 1:
@@ -73,7 +73,7 @@ def learned_line(update: Any, before: float, kb: KnowledgeBase) -> str:
 
 def conflict_lines(update: Any) -> list[str]:
     return [
-        line("conflict", old=c.old, new=c.new, feature=c.feature)
+        line("conflict", old=c.known, new=c.given, feature=c.feature)
         for c in getattr(update, "conflicts", ())
     ]
 

@@ -2,25 +2,28 @@
 
 The paper characterises an object by n features (Sec. 3, item 1); colour and
 shape are the default pair. Everything core does with a feature goes through a
-`FeatureType`: how to read an object's instance and measured value, whether its
-label is an adjective ("red object") or a noun ("circle"), how a learned model
-recognises a value (the matcher), and the canonical value of a label name (to
-build models from initial knowledge such as "pink star"). A third feature such
-as size is one more `FeatureType`; no code in core changes.
+`FeatureType`: how to read a scene's feature instances and measured values,
+whether its label is an adjective ("red object") or a noun ("circle"), where
+an adjective stands ("the large red circle": size before colour), how a
+learned model recognises a value (the matcher), and the canonical value of a
+label name (to build models from initial knowledge such as "pink star").
+Size, the third feature, is one more `FeatureType` (`SIZE`); no code in core
+changes for it. `FEATURES` names them all, for `--features color,shape,size`.
 
-The default matchers and canonical values come from `curiobot.scenes.perception`,
-imported lazily here and nowhere else in core, so that the learned models use
-exactly the tests that perception groups instances by.
+The default matchers and canonical values come from `curiobot.scenes`
+(perception for colour and shape, `scenes.sizes` for size), imported lazily
+here and nowhere else in core, so that the learned models use exactly the
+tests that perception groups instances by.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from typing import Literal
 
 from curiobot.core.errors import KnowledgeError
-from curiobot.scenes.model import PerceivedObject
+from curiobot.scenes.model import PerceivedScene
 
 Role = Literal["adjective", "noun"]
 Value = tuple[float, ...]
@@ -34,22 +37,25 @@ OBJECT = "object"
 class FeatureType:
     """One kind of feature (colour, shape, size, ...).
 
-    `instance` and `value` read an object's feature instance (an integer that
-    perception assigned; equal integers mean a shared instance) and its measured
-    value. `same(a, b)` tells whether two values are the same label's, which is
-    what a learned model uses to recognise instances in a later scene.
-    `canonical(name)` gives the value of a label name, raising LookupError or
-    ValueError for a name it does not know. `preknown` labels are known from the
-    start (white and black, for colour).
+    `instances` and `values` read every object's feature instance (an integer
+    that perception assigned; equal integers mean a shared instance) and its
+    measured value, in scene order; they take the whole scene because some
+    features (size) are relative to it. `same(a, b)` tells whether two values
+    are the same label's, which is what a learned model uses to recognise
+    instances in a later scene. `canonical(name)` gives the value of a label
+    name, raising LookupError or ValueError for a name it does not know.
+    `preknown` labels are known from the start (white and black, for colour).
+    `word_order` places an adjective: lower first ("large red circle").
     """
 
     name: str
     role: Role
-    instance: Callable[[PerceivedObject], int]
-    value: Callable[[PerceivedObject], Value]
+    instances: Callable[[PerceivedScene], Sequence[int]]
+    values: Callable[[PerceivedScene], Sequence[Value]]
     same: Callable[[Sequence[float], Sequence[float]], bool]
     canonical: Callable[[str], Value]
     preknown: tuple[str, ...] = ()
+    word_order: int = 0
 
     def __post_init__(self) -> None:
         if not self.name or self.name == OBJECT or " " in self.name:
@@ -70,17 +76,24 @@ class FeatureType:
         return tuple(float(v) for v in value)
 
 
-# --- the default colour and shape features --------------------------------
-# Module-level functions rather than lambdas, so that feature types pickle
-# (batch mode runs scenes in worker processes).
+@dataclass(frozen=True, slots=True)
+class ObjectField:
+    """Reads one attribute of every perceived object: a feature's per-object instances
+    or values (`as_value` makes each a tuple of floats). A class, not a lambda,
+    so that feature types pickle (batch mode runs scenes in worker processes)."""
+
+    attribute: str
+    as_value: bool = False
+
+    def __call__(self, scene: PerceivedScene) -> list:
+        read = [getattr(o, self.attribute) for o in scene.objects]
+        if self.as_value:
+            return [tuple(float(v) for v in value) for value in read]
+        return [int(v) for v in read]
 
 
-def _color_instance(obj: PerceivedObject) -> int:
-    return obj.color_instance
-
-
-def _color_value(obj: PerceivedObject) -> Value:
-    return tuple(float(v) for v in obj.color_value)
+# --- the colour, shape and size features -----------------------------------
+# Module-level functions rather than lambdas, so that feature types pickle.
 
 
 def _same_color(a: Sequence[float], b: Sequence[float]) -> bool:
@@ -105,14 +118,6 @@ def _canonical_color(name: str) -> Value:
         raise
 
 
-def _shape_instance(obj: PerceivedObject) -> int:
-    return obj.shape_instance
-
-
-def _shape_value(obj: PerceivedObject) -> Value:
-    return tuple(float(v) for v in obj.shape_descriptor)
-
-
 def _same_shape(a: Sequence[float], b: Sequence[float]) -> bool:
     from curiobot.scenes import perception
 
@@ -125,12 +130,35 @@ def _canonical_shape(name: str) -> Value:
     return tuple(float(v) for v in perception.canonical_shape_descriptor(name))
 
 
+def _size_instances(scene: PerceivedScene) -> tuple[int, ...]:
+    from curiobot.scenes.sizes import perceived_sizes
+
+    return perceived_sizes(scene)
+
+
+def _size_values(scene: PerceivedScene) -> list[Value]:
+    # A size's value is its class (small, medium, large), not an area: sizes are
+    # relative to a scene, so a learned "large" recognises the larger objects of
+    # the next scene, whatever their pixels.
+    return [(float(code),) for code in _size_instances(scene)]
+
+
+def _same_size(a: Sequence[float], b: Sequence[float]) -> bool:
+    return tuple(a) == tuple(b)
+
+
+def _canonical_size(name: str) -> Value:
+    from curiobot.scenes.sizes import SIZE_NAMES
+
+    return (float(SIZE_NAMES.index(name)),)  # ValueError for a name that is no size
+
+
 #: Colour: an adjective; white and black are known from the start (Sec. 4.1).
 COLOR = FeatureType(
     name="color",
     role="adjective",
-    instance=_color_instance,
-    value=_color_value,
+    instances=ObjectField("color_instance"),
+    values=ObjectField("color_value", as_value=True),
     same=_same_color,
     canonical=_canonical_color,
     preknown=("white", "black"),
@@ -140,13 +168,40 @@ COLOR = FeatureType(
 SHAPE = FeatureType(
     name="shape",
     role="noun",
-    instance=_shape_instance,
-    value=_shape_value,
+    instances=ObjectField("shape_instance"),
+    values=ObjectField("shape_descriptor", as_value=True),
     same=_same_shape,
     canonical=_canonical_shape,
 )
 
+#: Size: an adjective said before the colour ("the large red circle"), perceived
+#: from areas as the scene's size classes (`curiobot.scenes.sizes`).
+SIZE = FeatureType(
+    name="size",
+    role="adjective",
+    instances=_size_instances,
+    values=_size_values,
+    same=_same_size,
+    canonical=_canonical_size,
+    word_order=-1,
+)
+
 DEFAULT_FEATURES: tuple[FeatureType, ...] = (COLOR, SHAPE)
+#: Every feature by name, in the order a knowledge base lists them.
+FEATURES: Mapping[str, FeatureType] = {f.name: f for f in (COLOR, SHAPE, SIZE)}
+
+
+def features_named(names: Sequence[str]) -> tuple[FeatureType, ...]:
+    """The features of a list of names ("color,shape,size"), in FEATURES' order."""
+    unknown = [n for n in names if n not in FEATURES]
+    if unknown:
+        raise KnowledgeError(
+            f"unknown feature {unknown[0]!r} (known: {', '.join(FEATURES)})"
+        )
+    if not names:
+        raise KnowledgeError("at least one feature is needed")
+    wanted = set(names)
+    return tuple(f for name, f in FEATURES.items() if name in wanted)
 
 
 def check_features(features: Sequence[FeatureType]) -> tuple[FeatureType, ...]:
@@ -163,14 +218,19 @@ def check_features(features: Sequence[FeatureType]) -> tuple[FeatureType, ...]:
     return feats
 
 
-def compose(features: Sequence[FeatureType], labels: Sequence[str]) -> str:
-    """The compositional object label: adjectives in feature order, then the noun.
+def adjectives_first(features: Sequence[FeatureType]) -> list[int]:
+    """Indices of the features in the order their words are said: adjectives by
+    `word_order` (then feature order), the noun last."""
+    return sorted(range(len(features)), key=lambda i: (features[i].is_noun, features[i].word_order))
 
-    With colour and shape this is "<color> <shape>" (the paper's footnote 5).
+
+def compose(features: Sequence[FeatureType], labels: Sequence[str]) -> str:
+    """The compositional object label: adjectives in word order, then the noun.
+
+    With colour and shape this is "<color> <shape>" (the paper's footnote 5);
+    with size too, "<size> <color> <shape>".
     """
-    adjectives = [lab for f, lab in zip(features, labels, strict=True) if not f.is_noun]
-    nouns = [lab for f, lab in zip(features, labels, strict=True) if f.is_noun]
-    return " ".join(adjectives + nouns)
+    return " ".join(labels[i] for i in adjectives_first(features))
 
 
 def parse_known_item(
@@ -178,8 +238,8 @@ def parse_known_item(
 ) -> tuple[tuple[FeatureType, str, Value], ...]:
     """Split one item of a `knows` string ("pink star") into feature labels and values.
 
-    The noun feature takes the last word; the words before it go, in order, to
-    the adjective features (a multiword label such as "light blue" is tried as
+    The noun feature takes the last word; the words before it go, in word
+    order, to the adjective features (a multiword label such as "light blue" is tried as
     one label). Every feature of the item must accept its label's name through
     `canonical`; the item need not name every feature.
     """
@@ -187,7 +247,7 @@ def parse_known_item(
     if not words:
         raise KnowledgeError("an empty item in the initial knowledge")
     nouns = [f for f in features if f.is_noun]
-    adjectives = [f for f in features if not f.is_noun]
+    adjectives = [features[i] for i in adjectives_first(features) if not features[i].is_noun]
     found: list[tuple[FeatureType, str, Value]] = []
     rest = words
     if nouns:

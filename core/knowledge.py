@@ -61,16 +61,6 @@ class Conflict:
     known: str
     given: str
 
-    @property
-    def old(self) -> str:
-        """Alias of `known` (the label kept)."""
-        return self.known
-
-    @property
-    def new(self) -> str:
-        """Alias of `given` (the label refused)."""
-        return self.given
-
 
 @dataclass(frozen=True, slots=True)
 class Update:
@@ -93,11 +83,6 @@ class Update:
     @property
     def changed(self) -> bool:
         return bool(self.learned)
-
-    @property
-    def implied(self) -> int:
-        """Alias of `propagated`."""
-        return self.propagated
 
 
 @dataclass(frozen=True, slots=True)
@@ -130,11 +115,14 @@ class KnowledgeBase:
         self._protos: list[list[Value]] = []
         for i, f in enumerate(self.features):
             codes: dict[int, int] = {}
-            for j, o in enumerate(objs):
-                self.instances[i, j] = codes.setdefault(int(f.instance(o)), len(codes))
+            found, values = f.instances(scene), f.values(scene)
+            if len(found) != m or len(values) != m:
+                raise KnowledgeError(f"feature {f.name!r} does not read every object of the scene")
+            for j in range(m):
+                self.instances[i, j] = codes.setdefault(int(found[j]), len(codes))
             members = [np.flatnonzero(self.instances[i] == k) for k in range(len(codes))]
             self._members.append(members)
-            self._protos.append([_medoid([f.value(objs[j]) for j in mem]) for mem in members])
+            self._protos.append([_medoid([values[j] for j in mem]) for mem in members])
         self.instance_sizes: tuple[np.ndarray, ...] = tuple(
             np.array([len(mem) for mem in ms], dtype=np.int64) for ms in self._members
         )
@@ -389,14 +377,15 @@ class KnowledgeBase:
     def combo_of(self, index: int) -> Combo:
         return self._combo_of[index]
 
-    def _feature_label_at(self, i: int, j: int) -> str | None:
+    def feature_label_at(self, i: int, j: int) -> str | None:
+        """The label of feature i of the object at index j (`feature_label` by indices)."""
         return self._labels[i][int(self.instances[i, j])]
 
     def _label_at(self, j: int) -> str | None:
         given = self._object_labels.get(self._combo_of[j])
         if given is not None:
             return given
-        labels = [self._feature_label_at(i, j) for i in range(self.n)]
+        labels = [self.feature_label_at(i, j) for i in range(self.n)]
         if any(lab is None for lab in labels):
             return None
         return compose(self.features, [lab or "" for lab in labels])
@@ -405,20 +394,13 @@ class KnowledgeBase:
         """The object label of an object, or None while it is in US."""
         return self._label_at(self.index_of(obj_id))
 
-    def object_label_at(self, index: int) -> str | None:
-        """`label_of` by index."""
-        return self._label_at(index)
-
     def noncompositional_label_at(self, index: int) -> str | None:
         """The human-given object label of the object at an index, if any."""
         return self._object_labels.get(self._combo_of[index])
 
     def feature_label(self, obj_id: int, feature: str | FeatureType) -> str | None:
         """The label of one feature of an object, or None while it is unlabeled."""
-        return self._feature_label_at(self.feature_index(feature), self.index_of(obj_id))
-
-    def feature_label_at(self, feature: int, index: int) -> str | None:
-        return self._feature_label_at(feature, index)
+        return self.feature_label_at(self.feature_index(feature), self.index_of(obj_id))
 
     def known_labels(self) -> tuple[str, ...]:
         """Every label the robot knows, here or in its models, sorted (for Tab completion)."""
@@ -521,7 +503,7 @@ class KnowledgeBase:
             combo = self._combo_of[j]
             current = self._object_labels.get(combo)
             if current is None:
-                labels = [self._feature_label_at(i, j) for i in range(self.n)]
+                labels = [self.feature_label_at(i, j) for i in range(self.n)]
                 if all(lab is not None for lab in labels):
                     current = compose(self.features, [lab or "" for lab in labels])
             if current is None:
@@ -656,7 +638,7 @@ class KnowledgeBase:
     def _composition_parts(self, name: str) -> tuple[str, ...]:
         for j in range(self.m):
             if self._object_labels.get(self._combo_of[j]) is None and self._label_at(j) == name:
-                return tuple(self._feature_label_at(i, j) or "" for i in range(self.n))
+                return tuple(self.feature_label_at(i, j) or "" for i in range(self.n))
         return ()
 
 

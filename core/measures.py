@@ -13,8 +13,8 @@ gamma (unambiguity, Sec. 3.2.2) is the chi-square density with k = 2 shifted
 by one: 0.5 * exp(-(x - 1) / 2) for x >= 1 and 0 for x = 0, where x is the
 number of scene objects that satisfy the query's context.
 
-alpha (human confusion, Sec. 3.2.3) is the query's level, and
-delta = beta * gamma is the proposed utility.
+alpha (human confusion, Sec. 3.2.3) is the query's level (`Query.level`), and
+delta = beta * gamma is the proposed utility (core.strategies.proposed).
 """
 
 from __future__ import annotations
@@ -24,7 +24,6 @@ import math
 import numpy as np
 
 from curiobot.core.knowledge import KnowledgeBase
-from curiobot.core.queries import Query
 
 
 def gamma(x: np.ndarray | int) -> np.ndarray | float:
@@ -33,16 +32,6 @@ def gamma(x: np.ndarray | int) -> np.ndarray | float:
         xf = x.astype(float)
         return np.where(xf >= 1, 0.5 * np.exp(-(xf - 1.0) / 2.0), 0.0)
     return 0.5 * math.exp(-(x - 1) / 2) if x >= 1 else 0.0
-
-
-def alpha(query: Query) -> int:
-    """Human confusion: the level of context in the query (1, 2 or 3)."""
-    return query.level
-
-
-def delta(beta_value: float, gamma_value: float) -> float:
-    """The proposed utility delta = beta * gamma."""
-    return beta_value * gamma_value
 
 
 def denominator(kb: KnowledgeBase) -> int:
@@ -145,8 +134,3 @@ def _completed_by_object(kb: KnowledgeBase, us: np.ndarray, lab: np.ndarray) -> 
         total += np.where(hit, counts[pos_c], 0)
     return total
 
-
-def beta_of(kb: KnowledgeBase, query: Query) -> int:
-    """The exact beta numerator of one query (see `beta_table`)."""
-    col = 0 if query.type == "object" else kb.feature_index(query.type) + 1
-    return int(beta_table(kb)[kb.index_of(query.target), col])

@@ -8,18 +8,17 @@ Compositional object labels need no model: they follow from the features.
 
 The file is versioned and checked field by field, so that a corrupt or foreign
 file is refused with a one-line `KnowledgeError` (and never overwritten).
+Core owns the format (`to_json`, `from_text`); reading and writing the file,
+atomically and under a lock, is the chat's (chat.persistence).
 """
 
 from __future__ import annotations
 
 import json
 import math
-import os
-import tempfile
 import unicodedata
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from pathlib import Path
 from typing import Any
 
 from curiobot.core.errors import KnowledgeError
@@ -159,40 +158,6 @@ class Memory:
                     f"{where} has a {feature} vector of {len(value)} numbers, "
                     f"but {expected[1]} have {expected[0]}"
                 )
-
-    def save(self, path: str | Path) -> None:
-        """Write the file atomically, so that a crash never leaves half a file."""
-        p = Path(path)
-        text = json.dumps(self.to_json(), indent=2) + "\n"
-        try:
-            fd, tmp = tempfile.mkstemp(prefix=f".{p.name}.", dir=p.parent or Path("."))
-            with os.fdopen(fd, "w", encoding="utf-8") as fh:
-                fh.write(text)
-            os.replace(tmp, p)
-        except OSError as exc:
-            raise KnowledgeError(f"cannot write knowledge file {p}: {exc}") from None
-
-    @classmethod
-    def load(cls, path: str | Path) -> Memory:
-        """Read a knowledge file; a missing, unreadable or corrupt file is a KnowledgeError."""
-        p = Path(path)
-        try:
-            raw = p.read_text(encoding="utf-8")
-        except FileNotFoundError:
-            raise KnowledgeError(f"knowledge file not found: {p}") from None
-        except (OSError, UnicodeDecodeError) as exc:
-            raise KnowledgeError(f"cannot read knowledge file {p}: {exc}") from None
-        try:
-            return cls.from_text(raw)
-        except KnowledgeError as exc:
-            raise KnowledgeError(f"{p}: {exc}") from None
-
-    @classmethod
-    def load_or_none(cls, path: str | Path) -> Memory | None:
-        """`load`, but None for a file that does not exist yet (it starts afresh)."""
-        if not Path(path).exists():
-            return None
-        return cls.load(path)
 
 
 def _round(v: float) -> float:

@@ -24,10 +24,9 @@ the paper's beta it is not stuck at 0 before the first object is labeled.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-
 import numpy as np
 
+from curiobot.core.bound import cover_graph
 from curiobot.core.knowledge import KnowledgeBase
 from curiobot.core.measures import gamma
 from curiobot.core.strategies import Candidates, Strategy
@@ -44,74 +43,28 @@ def progress(c: Candidates, kb: KnowledgeBase) -> np.ndarray:
     return c.gain.astype(float) * c.gamma
 
 
-# --- the edge-cover bound on plain arrays --------------------------------------
-
-
-def max_matching(edges: Iterable[tuple[int, int]]) -> int:
-    """Size of a maximum matching of a bipartite graph given as (left, right) edges.
-
-    Augmenting paths (Kuhn's algorithm): the graphs here have at most a few
-    dozen vertices, where this is faster than building a sparse matrix.
-    """
-    adj: dict[int, list[int]] = {}
-    for a, b in edges:
-        adj.setdefault(a, [])
-        if b not in adj[a]:
-            adj[a].append(b)
-    owner: dict[int, int] = {}
-
-    def augment(a: int, seen: set[int]) -> bool:
-        for b in adj[a]:
-            if b in seen:
-                continue
-            seen.add(b)
-            if b not in owner or augment(owner[b], seen):
-                owner[b] = a
-                return True
-        return False
-
-    return sum(augment(a, set()) for a in sorted(adj))
-
-
-def edge_cover_bound(left: set[int], right: set[int], edges: Iterable[tuple[int, int]]) -> int:
-    """|V| minus a maximum matching: SPEC's bound for unknown vertex sets and object edges.
-
-    Only edges between two unknown vertices count; a vertex without one is
-    covered by a question of its own.
-    """
-    live = {(a, b) for a, b in edges if a in left and b in right}
-    return len(left) + len(right) - max_matching(live)
-
-
 class _Graph:
-    """The bound's graph for the knowledge base's current state (two features)."""
+    """The bound's graph for the knowledge base's current state (two features), with
+    the bound after each answer cached: candidates share the instances they teach."""
 
     def __init__(self, kb: KnowledgeBase) -> None:
-        lab = kb.labeled_mask()
-        us = ~kb.ls_mask()
-        inst = kb.instances
-        self.inst = inst
-        self.left = {int(v) for v in inst[0][us & ~lab[0]]}
-        self.right = {int(v) for v in inst[1][us & ~lab[1]]}
-        both = us & ~lab[0] & ~lab[1]
-        self.edges = {(int(a), int(b)) for a, b in zip(inst[0][both], inst[1][both], strict=True)}
-        self.bound = edge_cover_bound(self.left, self.right, self.edges)
+        self.inst = kb.instances
+        self.graph = cover_graph(kb)
+        self.bound = self.graph.bound
         self._cache: dict[tuple[int | None, int | None], int] = {}
 
     def after(self, color: int | None, shape: int | None) -> int:
         """The bound once these instances (None: not taught) are labeled."""
         key = (color, shape)
         if key not in self._cache:
-            left = self.left - {color} if color is not None else self.left
-            right = self.right - {shape} if shape is not None else self.right
-            self._cache[key] = edge_cover_bound(left, right, self.edges)
+            self._cache[key] = self.graph.without(color, shape).bound
         return self._cache[key]
 
     def taught(self, type_code: int, j: int) -> tuple[int | None, int | None]:
         """The unknown instances that the answer to a (type, target index) question labels."""
         c, s = int(self.inst[0][j]), int(self.inst[1][j])
-        color = c if c in self.left and type_code in (0, 1) else None
-        shape = s if s in self.right and type_code in (0, 2) else None
+        color = c if c in self.graph.left and type_code in (0, 1) else None
+        shape = s if s in self.graph.right and type_code in (0, 2) else None
         return color, shape
 
 

@@ -30,7 +30,7 @@ from importlib import resources
 from typing import TYPE_CHECKING, Any
 
 from curiobot.core.errors import KnowledgeError
-from curiobot.core.features import OBJECT, FeatureType
+from curiobot.core.features import OBJECT, FeatureType, adjectives_first
 
 if TYPE_CHECKING:
     from curiobot.core.knowledge import KnowledgeBase
@@ -208,11 +208,12 @@ class Templates:
     def head(
         self, features: Sequence[FeatureType], parts: Description, order: OrderItem | None = None
     ) -> str:
-        """Adjectives in feature order, then the noun (or "object"), with an order item
-        around them ("leftmost red object", "second red object from the left")."""
+        """Adjectives in word order, then the noun (or "object"), with an order item
+        around them ("leftmost red object", "second large red object from the left")."""
         by_name = dict(parts)
-        adjectives = [by_name[f.name] for f in features if not f.is_noun and f.name in by_name]
-        nouns = [by_name[f.name] for f in features if f.is_noun and f.name in by_name]
+        said = [features[i] for i in adjectives_first(features) if features[i].name in by_name]
+        adjectives = [by_name[f.name] for f in said if not f.is_noun]
+        nouns = [by_name[f.name] for f in said if f.is_noun]
         if OBJECT in by_name:
             nouns.append(by_name[OBJECT])
         if len(nouns) > 1:

@@ -8,8 +8,11 @@ import numpy as np
 import pytest
 from _batch_support import kb_for
 
-from curiobot.core.bound import lower_bound
-from curiobot.core.ours import edge_cover_bound, max_matching
+from curiobot.core.bound import CoverGraph, lower_bound
+
+
+def edge_cover_bound(left: set[int], right: set[int], edges: list[tuple[int, int]]) -> int:
+    return CoverGraph(frozenset(left), frozenset(right), frozenset(edges)).bound
 
 
 def brute_force(
@@ -72,11 +75,15 @@ def test_a_known_feature_leaves_the_other_to_cover_alone() -> None:
     assert lower_bound(kb) == 0 and kb.complete
 
 
-def test_max_matching_by_hand() -> None:
-    assert max_matching([]) == 0
-    assert max_matching([(0, 0), (0, 1), (1, 0)]) == 2
-    # K(1,3) matches one edge; an augmenting path is needed for the last pair here.
-    assert max_matching([(0, 0), (1, 0), (1, 1), (2, 1), (2, 2)]) == 3
+def test_the_cover_graph_matches_by_hand() -> None:
+    assert edge_cover_bound(set(), set(), []) == 0
+    assert edge_cover_bound({0, 1}, {0, 1}, [(0, 0), (0, 1), (1, 0)]) == 4 - 2
+    # An augmenting path is needed for the last pair here: a matching of three.
+    assert edge_cover_bound({0, 1, 2}, {0, 1, 2}, [(0, 0), (1, 0), (1, 1), (2, 1), (2, 2)]) == 3
+    # Teaching an instance removes its vertex: c0 known leaves s0 alone.
+    graph = CoverGraph(frozenset({0}), frozenset({0, 1}), frozenset({(0, 0), (0, 1)}))
+    assert graph.bound == 2 and graph.without(0, None).bound == 2
+    assert graph.without(0, 0).bound == 1
 
 
 def test_bound_equals_brute_force_on_random_graphs() -> None:

@@ -14,7 +14,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from curiobot.core.answer import Answer
-from curiobot.core.features import FeatureType
+from curiobot.core.features import FeatureType, ObjectField
 from curiobot.scenes.model import PerceivedObject, PerceivedScene
 from curiobot.scenes.shapes import SHAPES as SHAPES_IN_SPEC_ORDER
 
@@ -58,32 +58,23 @@ def canonical_shape(name: str) -> tuple[float, ...]:
     return SHAPES[name]
 
 
-def color_instance(o: PerceivedObject) -> int:
-    return o.color_instance
-
-
-def color_value(o: PerceivedObject) -> tuple[float, ...]:
-    return tuple(o.color_value)
-
-
-def shape_instance(o: PerceivedObject) -> int:
-    return o.shape_instance
-
-
-def shape_value(o: PerceivedObject) -> tuple[float, ...]:
-    return tuple(o.shape_descriptor)
-
-
 TCOLOR = FeatureType(
     "color",
     "adjective",
-    color_instance,
-    color_value,
+    ObjectField("color_instance"),
+    ObjectField("color_value", as_value=True),
     same_color,
     canonical_color,
     preknown=("white", "black"),
 )
-TSHAPE = FeatureType("shape", "noun", shape_instance, shape_value, same_shape, canonical_shape)
+TSHAPE = FeatureType(
+    "shape",
+    "noun",
+    ObjectField("shape_instance"),
+    ObjectField("shape_descriptor", as_value=True),
+    same_shape,
+    canonical_shape,
+)
 TFEATURES = (TCOLOR, TSHAPE)
 
 

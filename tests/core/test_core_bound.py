@@ -80,3 +80,38 @@ def _brute(kb: KnowledgeBase) -> int:
 def test_lower_bound_equals_brute_force(pairs, knows) -> None:
     kb = _kb(pairs, knows)
     assert lower_bound(kb) == _brute(kb)
+
+
+def test_the_bound_is_an_exact_cover_with_three_features() -> None:
+    """Size makes the cover a hypergraph one; the bound is still the fewest questions."""
+    import numpy as np
+    from test_core_size import SIZE
+
+    from curiobot.core.features import ObjectField
+
+    rng = np.random.default_rng(7)
+    area = {"small": 100.0, "large": 1000.0}
+    for _ in range(60):
+        n_objects = int(rng.integers(1, 8))
+        rows = [
+            (str(rng.choice(["red", "blue", "green"])), str(rng.choice(["circle", "star"])),
+             str(rng.choice(["small", "large"])))
+            for _ in range(n_objects)
+        ]  # fmt: skip
+        truth = build([(20 + 30 * k, 40 + 25 * (k % 3), c, s) for k, (c, s, _) in enumerate(rows)])
+        objs = tuple(
+            type(o)(**{**{f: getattr(o, f) for f in o.__slots__}, "area": area[rows[k][2]]})
+            for k, o in enumerate(truth.scene.objects)
+        )
+        scene = type(truth.scene)(truth.scene.width, truth.scene.height, objs)
+        kb = KnowledgeBase.from_scene(scene, features=(*TFEATURES, SIZE))
+        assert isinstance(TFEATURES[0].instances, ObjectField)
+        need = {(i, k) for row in rows for i, k in enumerate(row)}
+        teach = {frozenset(enumerate(row)) for row in rows}
+        best = next(
+            size
+            for size in range(1, len(teach) + 1)
+            for pick in combinations(teach, size)
+            if set().union(*pick) >= need
+        )
+        assert lower_bound(kb) == best, rows

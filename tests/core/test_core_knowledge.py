@@ -218,17 +218,14 @@ def test_errors_are_one_line() -> None:
 # --- learned models and their file -------------------------------------------
 
 
-def test_memory_json_and_file_round_trip(tmp_path) -> None:
+def test_memory_json_and_text_round_trip() -> None:
     kb, truth = _kb(ROWS, knows="pink star")
     kb.apply(2, truth.answer(2))
     kb.apply(0, Answer.of(object="mug"))
     memory = kb.memory()
     again = Memory.from_json(json.loads(json.dumps(memory.to_json())))
     assert again == memory
-    path = tmp_path / "kb.json"
-    memory.save(path)
-    assert Memory.load(path) == memory
-    assert Memory.load_or_none(tmp_path / "missing.json") is None
+    assert Memory.from_text(json.dumps(memory.to_json(), indent=2)) == memory
     assert {"blue", "square", "pink", "star"} <= {m.label for m in memory.models}
     assert [o.label for o in memory.objects] == ["mug"]
 
@@ -246,13 +243,10 @@ def test_memory_json_and_file_round_trip(tmp_path) -> None:
          '[{"feature": "color", "label": "red", "value": [1, "x"]}]}', "finite number"),
     ],
 )  # fmt: skip
-def test_corrupt_knowledge_files_are_refused(tmp_path, content: str, message: str) -> None:
-    path = tmp_path / "kb.json"
-    path.write_text(content, encoding="utf-8")
+def test_corrupt_knowledge_files_are_refused(content: str, message: str) -> None:
     with pytest.raises(KnowledgeError, match=message) as info:
-        Memory.load(path)
+        Memory.from_text(content)
     assert "\n" not in str(info.value)
-    assert path.read_text(encoding="utf-8") == content  # never overwritten
 
 
 def _shifted(color: str, dl: float) -> tuple[float, float, float]:

@@ -172,7 +172,7 @@ def test_every_text_follows_the_grammar_and_uses_spec_phrases() -> None:
 def _fits(kb: KnowledgeBase, j: int, parts) -> bool:
     for name, label in parts:
         have = (
-            kb.object_label_at(j)
+            kb.label_of(kb.ids[j])
             if name == "object"
             else kb.feature_label_at(kb.feature_index(name), j)
         )

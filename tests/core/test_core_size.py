@@ -1,8 +1,10 @@
 """A third feature, size, plugs in as data: no code in core changes.
 
-Size instances come from area bins. With three features an object can have two
-labeled features and still be unlabeled, so the kinds with two self contexts
-(Level 1 "two_self", Level 3 "two_self_local" and "two_self_global") arise.
+Here size is a feature of the test's own (instances from an area threshold),
+to show that any feature type plugs in; tests/core/test_core_sizes.py uses
+core's SIZE. With three features an object can have two labeled features and
+still be unlabeled, so the kinds with two self contexts (Level 1 "two_self",
+Level 3 "two_self_local" and "two_self_global") arise.
 """
 
 from __future__ import annotations
@@ -18,12 +20,12 @@ from curiobot.scenes.model import PerceivedObject, PerceivedScene
 SIZES = {"small": (100.0,), "large": (1000.0,)}
 
 
-def size_instance(o: PerceivedObject) -> int:
-    return 0 if o.area < 500 else 1
+def size_instances(scene: PerceivedScene) -> list[int]:
+    return [0 if o.area < 500 else 1 for o in scene.objects]
 
 
-def size_value(o: PerceivedObject) -> tuple[float, ...]:
-    return (float(o.area),)
+def size_values(scene: PerceivedScene) -> list[tuple[float, ...]]:
+    return [(float(o.area),) for o in scene.objects]
 
 
 def same_size(a: Sequence[float], b: Sequence[float]) -> bool:
@@ -34,7 +36,7 @@ def canonical_size(name: str) -> tuple[float, ...]:
     return SIZES[name]
 
 
-SIZE = FeatureType("size", "adjective", size_instance, size_value, same_size, canonical_size)
+SIZE = FeatureType("size", "adjective", size_instances, size_values, same_size, canonical_size)
 FEATURES = (SIZE, TCOLOR, TSHAPE)
 
 # (x, y, size, color, shape); the robot knows "large red" and "circle".
@@ -106,3 +108,49 @@ def test_size_run_completes_with_three_part_labels() -> None:
     assert engine.stop_reason == "complete"
     assert kb.label_of(0) == "large red square" and kb.label_of(3) == "small green star"
     assert kb.percent == 100.0
+
+
+# --- core's own size feature: classes of the perceived areas -------------------------
+
+
+def test_core_size_feature_from_perceived_areas() -> None:
+    from curiobot.core.features import features_named
+    from curiobot.scenes.model import Scene, SceneObject
+    from curiobot.scenes.perception import match_truth, perceive
+    from curiobot.scenes.render import render
+    from curiobot.scenes.sizes import truth_sizes
+
+    rows = [
+        ("red", "circle", 100, 100, 36), ("red", "circle", 300, 100, 16),
+        ("blue", "octagon", 500, 100, 36), ("green", "square", 100, 350, 18),
+    ]  # fmt: skip
+    truth = Scene(640, 480, tuple(
+        SceneObject(i, float(x), float(y), c, s, float(r), 0.0)
+        for i, (c, s, x, y, r) in enumerate(rows)
+    ))  # fmt: skip
+    perceived = perceive(render(truth))
+    to_truth = match_truth(perceived, truth)
+    features = features_named(["size", "shape", "color"])
+    assert [f.name for f in features] == ["color", "shape", "size"]  # one order, whatever asked
+    kb = KnowledgeBase.from_scene(perceived, features=features, knows="large red circle")
+    big = next(o.id for o in perceived.objects if to_truth[o.id] == 0)
+    small = next(o.id for o in perceived.objects if to_truth[o.id] == 1)
+    assert kb.label_of(big) == "large red circle"  # size is said first
+    assert kb.feature_label(small, "size") is None and kb.label_of(small) is None
+    assert kb.initial_summary()["sizes"] == ["large"]
+    sizes = truth_sizes(truth)
+    engine = Engine(kb, "proposed", seed=0)
+    while (sel := engine.ask()) is not None:
+        q = sel.query
+        if q.matches != 1:
+            engine.fail("ambiguous")
+            continue
+        t = truth.object(to_truth[q.target])
+        labels = {"color": t.color, "shape": t.shape, "size": sizes[t.id]}
+        one = labels if q.type == "object" else {q.type: labels[q.type]}
+        engine.tell(Answer.of(**one))
+    assert engine.stop_reason == "complete"
+    assert kb.label_of(small) == "small red circle"
+    # A learned size is a class, so it carries over to another scene's larger objects.
+    memory = kb.memory()
+    assert {m.label for m in memory.models if m.feature == "size"} == {"small", "large"}
