@@ -2,7 +2,7 @@
 
 Runs the human reading on generated scenes (proposed and cover, the panel
 oracle answering, structured replies), and reads every question it asked with
-a stress panel of 32 person models (chat/readers.py) with parameters of their
+a stress panel of 32 person models (chat/sim/readers.py) with parameters of their
 own. It prints, per size and strategy, the runs completed and questions per
 lower bound, then how many asked questions some reader of the stress panel
 would take to mean another object (or no single object), with examples.

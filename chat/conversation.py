@@ -1,156 +1,69 @@
-"""One conversation loop for every use of curiobot.
+"""One steppable conversation for every use of curiobot.
 
-In the style of ParlAI's agents and worlds: the robot and a human take turns
-(`observe` what the other said, `act`). Who the human is decides the use:
+In the shape of ParlAI's worlds: `start()` gives the robot's first lines (what
+it knows, its first question), `receive(reply)` takes one human turn and gives
+the lines it causes (what was learned, the next question), and `done` says
+when the conversation is over. Nothing in it waits for a person, so a web
+page or an asyncio server can step it, one request per reply, with no thread.
+
+`run(human)` is the small driver that the chat, replay and batch share: it
+hands each batch of lines to a `Human` and asks it for the next reply. Who
+the human is decides the use:
 
 - chat: a keyboard human (prompt_toolkit) or a piped human (plain lines);
 - replay: a scripted human reading a transcript;
-- batch and the chat's --oracle demo: the simulated human.
+- batch and the chat's --oracle demo: the simulated human (chat.sim).
 
-Everything the robot says goes out as a `RobotLine`, and everything that
-happens as an event to the observers (terminal display, JSONL log, transcript
-recorder, knowledge-file saver), so the loop itself prints nothing. Policies
-such as re-asking after "which one?" are settings (`Policy`), not forks.
+Everything that happens also goes to the observers (terminal display, JSONL
+log, transcript recorder, knowledge-file saver) as it happens, so the loop
+itself prints nothing. Slash commands come from one registry
+(chat.commands): the conversation's own (/skip, /quit, /undo, /forget) and
+those its observers bring. Policies such as re-asking after "which one?" are
+settings (`Policy`), not forks.
 """
 
 from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Protocol
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Protocol
 
 from curiobot.chat import phrases
+from curiobot.chat.commands import Command, Commands
+from curiobot.chat.messages import QuestionRecord, Reply, RobotLine, Summary, answer_of
 
 if TYPE_CHECKING:
     from curiobot.core.answer import Answer
-    from curiobot.core.engine import Engine, Selection
+    from curiobot.core.knowledge import KnowledgeBase, Update
+    from curiobot.core.strategies import Selection
     from curiobot.nlu import Parse, Parser
 
 
-# --------------------------------------------------------------------------- messages
+# --------------------------------------------------------------------------- what it needs
 
 
-@dataclass(frozen=True, slots=True)
-class Meaning:
-    """What a reply means to the robot, however it was obtained.
-
-    The robot fills it from the NLU's parse of the reply text; the simulated
-    human in --structured mode hands it over directly, bypassing the NLU.
-    """
-
-    intent: str
-    color: str | None = None
-    shape: str | None = None
-    object: str | None = None
-    hedged: bool = False
-
-    def has_label(self) -> bool:
-        return any((self.color, self.shape, self.object))
-
-    def to_json(self) -> dict[str, Any]:
-        return {
-            "intent": self.intent,
-            "color": self.color,
-            "shape": self.shape,
-            "object": self.object,
-            "hedged": self.hedged,
-        }
-
-
-@dataclass(frozen=True, slots=True)
-class Reply:
-    """A human turn: the text, and optionally its meaning already worked out."""
-
-    text: str
-    meaning: Meaning | None = None
-
-
-@dataclass(frozen=True, slots=True)
-class RobotLine:
-    """One robot utterance: always a single line of plain text.
-
-    `kind` lets a display style it (a question, what was learned, a hint) and
-    lets transcripts and tests pick lines out; the text is what a piped user sees.
-    """
-
-    kind: str
-    text: str
-
-
-@dataclass(frozen=True, slots=True)
-class QuestionRecord:
-    """One posed question and what came of it: a row of the --log event log."""
-
-    number: int
-    selection: Selection
-    reask: bool
-    reply: str | None
-    meaning: Meaning | None
-    outcome: str
-    knowledge: float
-    asked_at: float
-    latency: float | None
-    #: The reading of context the question was chosen under ("paper" or "human").
-    semantics: str = "paper"
-
-    def to_json(self, *, scores: bool = True) -> dict[str, Any]:
-        q = self.selection.query
-        doc: dict[str, Any] = {
-            "n": self.number,
-            "question": q.text,
-            "type": q.type,
-            "target": q.target,
-            "context": q.context.to_json(),
-            "level": q.level,
-            "matches": q.matches,
-            "semantics": self.semantics,
-        }
-        if scores:
-            doc |= {
-                "beta": self.selection.beta,
-                "gamma": self.selection.gamma,
-                "alpha": self.selection.alpha,
-                "delta": self.selection.delta,
-            }
-        doc |= {
-            "reask": self.reask,
-            "reply": self.reply,
-            "parse": None if self.meaning is None else self.meaning.to_json(),
-            "outcome": self.outcome,
-            "knowledge": round(self.knowledge, 4),
-            "time": self.asked_at,
-            "latency": None if self.latency is None else round(self.latency, 4),
-        }
-        return doc
-
-
-@dataclass(frozen=True, slots=True)
-class Summary:
-    """How a conversation went, for the end-of-session line and batch results."""
-
-    questions: int
-    answered: int
-    ambiguous: int
-    dont_know: int
-    skipped: int
-    complete: bool
-    stop_reason: str
-    knowledge: float
-    curve: tuple[float, ...]
-    seconds: float
-
-    unusable: int = 0
-    #: Questions left open because the human left or a command withdrew them.
-    unanswered: int = 0
+class ConversationEngine(Protocol):
+    """What the conversation needs of an engine (core.engine.Engine, or a wrapper of it
+    such as chat.batch.verify.VerifyingEngine)."""
 
     @property
-    def failed(self) -> int:
-        """Questions the human was asked and could not or would not answer."""
-        return self.ambiguous + self.dont_know + self.skipped + self.unusable
+    def kb(self) -> KnowledgeBase: ...
+    @property
+    def questions(self) -> int: ...
+    @property
+    def stop_reason(self) -> str | None: ...
+    @property
+    def reading(self) -> str: ...
+    @property
+    def can_undo(self) -> bool: ...
 
-
-# --------------------------------------------------------------------------- speakers
+    def ask(self, *, target: int | None = None) -> Selection | None: ...
+    def tell(self, answer: Answer) -> Update: ...
+    def fail(self, outcome: str) -> None: ...
+    def undo(self) -> bool: ...
+    def forget(self, label: str) -> int: ...
+    def indescribable(self) -> tuple[int, ...]: ...
 
 
 class Human(Protocol):
@@ -166,17 +79,21 @@ class Human(Protocol):
 class Observer(Protocol):
     """Watches a conversation: display, log, recorder, knowledge saver."""
 
+    def commands(self) -> Sequence[Command]: ...
     def on_line(self, line: RobotLine) -> None: ...
     def on_reply(self, reply: Reply) -> None: ...
     def on_record(self, record: QuestionRecord) -> None: ...
     def on_persist(self, conversation: Conversation) -> None: ...
     def on_knowledge(self, conversation: Conversation) -> None: ...
-    def on_command(self, conversation: Conversation, name: str, argument: str) -> bool: ...
     def on_end(self, conversation: Conversation, summary: Summary) -> None: ...
 
 
 class QuietObserver:
     """An observer that ignores everything; subclass and override what you need."""
+
+    def commands(self) -> Sequence[Command]:
+        """Slash commands this observer adds to the conversation's registry."""
+        return ()
 
     def on_line(self, line: RobotLine) -> None:
         pass
@@ -193,17 +110,14 @@ class QuietObserver:
     def on_knowledge(self, conversation: Conversation) -> None:
         pass
 
-    def on_command(self, conversation: Conversation, name: str, argument: str) -> bool:
-        return False
-
     def on_end(self, conversation: Conversation, summary: Summary) -> None:
         pass
 
 
 class Robot:
-    """The learner: asks with the engine, listens with the NLU, updates knowledge."""
+    """The learner: asks with the engine, listens with the NLU."""
 
-    def __init__(self, engine: Engine, parser: Parser | None = None) -> None:
+    def __init__(self, engine: ConversationEngine, parser: Parser | None = None) -> None:
         self.engine = engine
         self._parser = parser
 
@@ -215,34 +129,11 @@ class Robot:
             self._parser = load_parser()
         return self._parser
 
-    def understand(self, reply: Reply, expect: str) -> Meaning:
-        """The meaning of a reply to a question of type `expect`."""
-        if reply.meaning is not None:
-            return reply.meaning
-        nlu_expect = expect if expect in ("object", "color", "shape") else None
-        return meaning_of(self.parser.parse(reply.text, expect=nlu_expect))
-
-
-def meaning_of(parse: Parse) -> Meaning:
-    """Convert the NLU's parse into the robot's Meaning."""
-    return Meaning(
-        intent=parse.intent,
-        color=parse.color,
-        shape=parse.shape,
-        object=parse.object,
-        hedged=bool(getattr(parse, "hedged", False)),
-    )
-
-
-def answer_of(meaning: Meaning) -> Answer:
-    """The structured answer a meaning gives the engine about the query's target."""
-    from curiobot.core.answer import Answer
-
-    obj = meaning.object
-    composed = f"{meaning.color} {meaning.shape}" if meaning.color and meaning.shape else None
-    if obj is not None and obj == composed:
-        obj = None  # a compositional label adds nothing beyond its features
-    return Answer.of(color=meaning.color, shape=meaning.shape, object=obj)
+    def understand(self, reply: Reply, expect: str) -> Parse:
+        """The parse of a reply to a question of type `expect` ("object" or a feature)."""
+        if reply.parse is not None:
+            return reply.parse
+        return self.parser.parse(reply.text, expect=expect)
 
 
 # --------------------------------------------------------------------------- policy and loop
@@ -260,243 +151,287 @@ class Policy:
 
 
 @dataclass
+class _Turn:
+    """The question pending: what was asked, when, and how many replies it has had."""
+
+    selection: Selection
+    reask: bool
+    asked_at: float
+    unusable: int = 0
+
+
+class ConversationOver(RuntimeError):
+    """A reply was handed to a conversation that has ended."""
+
+
 class Conversation:
-    """The world: a robot, a human and observers, taking turns until done."""
+    """The world: a robot and its observers, stepped one human turn at a time."""
 
-    robot: Robot
-    human: Human
-    observers: Sequence[Observer] = ()
-    policy: Policy = field(default_factory=Policy)
-    clock: Callable[[], float] = time.time
-
-    records: list[QuestionRecord] = field(default_factory=list, init=False)
-    curve: list[float] = field(default_factory=list, init=False)
-    quit_requested: bool = field(default=False, init=False)
-    last_selection: Selection | None = field(default=None, init=False)
+    def __init__(
+        self,
+        robot: Robot,
+        observers: Sequence[Observer] = (),
+        policy: Policy | None = None,
+        *,
+        clock: Callable[[], float] = time.time,
+    ) -> None:
+        self.robot = robot
+        self.observers = tuple(observers)
+        self.policy = policy if policy is not None else Policy()
+        self.clock = clock
+        self.records: list[QuestionRecord] = []
+        self.curve: list[float] = []
+        self.quit_requested = False
+        self.last_selection: Selection | None = None
+        self.summary: Summary | None = None
+        self.commands = Commands(self._own_commands())
+        for obs in self.observers:
+            for command in obs.commands():
+                self.commands.add(command)
+        self._turn: _Turn | None = None
+        self._started: float | None = None
+        self._out: list[RobotLine] = []
+        self._unusable_replies = 0
+        self._command_text = ""
 
     @property
-    def engine(self) -> Engine:
+    def engine(self) -> ConversationEngine:
         return self.robot.engine
+
+    @property
+    def done(self) -> bool:
+        """Whether the conversation is over (complete, out of questions, or the human left)."""
+        return self.summary is not None
+
+    @property
+    def pending(self) -> Selection | None:
+        """The question waiting for a reply, if any."""
+        return None if self._turn is None else self._turn.selection
 
     # ---- output
 
-    def say(self, kind: str, text: str) -> None:
-        line = RobotLine(kind, text)
-        self.human.observe(line)
+    def say(self, kind: str, text: str, view: object = None) -> None:
+        """Say one line: the observers see it now, the human with this step's lines."""
+        line = RobotLine(kind, text, view)
+        self._out.append(line)
         for obs in self.observers:
             obs.on_line(line)
 
-    def _persist(self) -> None:
-        # Before the robot says what it learned: an answer it acknowledged is on disk.
+    def _lines(self) -> list[RobotLine]:
+        out, self._out = self._out, []
+        return out
+
+    def persist(self) -> None:
+        """The knowledge changed: observers keep it now, before the robot acknowledges it
+        (an answer the robot said it learned is on disk)."""
         for obs in self.observers:
             obs.on_persist(self)
 
-    def _knowledge_changed(self) -> None:
+    def knowledge_changed(self) -> None:
+        """The knowledge changed and was acknowledged (the display redraws its bar)."""
         for obs in self.observers:
             obs.on_knowledge(self)
 
-    # ---- the loop
+    # ---- steps
 
-    def run(self) -> Summary:
-        """Talk until the robot knows everything, runs out of questions, or the human leaves.
+    def start(self) -> list[RobotLine]:
+        """Begin: what the robot knows, and its first question (or the end)."""
+        if self._started is not None:
+            raise ConversationOver("the conversation has already started")
+        self._started = self.clock()
+        self.curve.append(self.engine.kb.percent)
+        self.say("known", phrases.known_summary(self.engine.kb))
+        self._next(None)
+        return self._lines()
+
+    def receive(self, reply: Reply) -> list[RobotLine]:
+        """One human turn: an answer, a command, or anything else; the lines it causes."""
+        turn = self._turn
+        if turn is None or self.done:
+            raise ConversationOver("no question is waiting for a reply")
+        for obs in self.observers:
+            obs.on_reply(reply)
+        text = reply.text.strip()
+        if text.startswith("/") and reply.parse is None:
+            self._command_text = text
+            outcome = self._command(text)
+        else:
+            parse = self.robot.understand(reply, turn.selection.query.type)
+            outcome = self._respond(turn, reply.text, parse)
+            if outcome is None:
+                turn.unusable += 1
+                self._unusable_replies += 1
+                limit = self.policy.max_unusable
+                if limit and turn.unusable >= limit:
+                    self._fail(turn, reply.text, parse, "unusable")
+                    self.say("ack", phrases.GIVE_UP)
+                    outcome = "unusable"
+        if outcome is not None:
+            self._resolved(turn, outcome)
+        return self._lines()
+
+    def leave(self) -> list[RobotLine]:
+        """The human has gone (end of input): end as after /quit."""
+        turn = self._turn
+        if turn is None or self.done:
+            raise ConversationOver("no question is waiting for a reply")
+        self.quit_requested = True
+        self._fail(turn, None, None, "quit")
+        self._resolved(turn, "quit")
+        return self._lines()
+
+    def interrupt(self) -> list[RobotLine]:
+        """Wind up after an interrupt (Ctrl-C, SIGTERM): the summary and the observers'
+        on_end, so that knowledge is saved and a recording written. The pending
+        question is left unrecorded: nobody answered or declined it."""
+        if self.done:
+            return self._lines()
+        self.quit_requested = True
+        self._turn = None
+        if self._started is None:
+            self._started = self.clock()
+        self._finish()
+        return self._lines()
+
+    # ---- the driver
+
+    def run(self, human: Human) -> Summary:
+        """Step the conversation with a human until it is done.
 
         An interrupt (Ctrl-C, SIGTERM) is not the human leaving: the session is
-        wound up (summary, observers' on_end, so that knowledge is saved and a
-        recording written) and the KeyboardInterrupt is raised again, for the
+        wound up (`interrupt`) and the KeyboardInterrupt raised again, for the
         command to stop with 130 or 143. A human who leaves by a key press at
         the prompt returns None from `act` instead.
         """
-        started = self.clock()
-        interrupt: KeyboardInterrupt | None = None
-        kb = self.engine.kb
-        self.curve.append(kb.percent)
-        self.say("known", phrases.known_summary(kb))
-        reask_target: int | None = None
         try:
-            while not self.quit_requested:
-                selection = self.engine.ask(target=reask_target)
-                if selection is None and reask_target is not None:
-                    # No other question about that object (the human reading bars
-                    # every wording of a failed question): move on to another.
-                    selection = self.engine.ask()
-                reask = selection is not None and selection.query.target == reask_target
-                reask_target = None
-                if selection is None:
+            lines = self.start()
+            while True:
+                for line in lines:
+                    human.observe(line)
+                if self.done:
                     break
-                self.last_selection = selection
-                outcome = self._turn(selection, reask)
-                self.curve.append(self.engine.kb.percent)
-                if outcome == "ambiguous" and self.policy.reask:
-                    reask_target = selection.query.target
-        except KeyboardInterrupt as exc:
-            self.quit_requested = True
-            interrupt = exc
+                reply = human.act()
+                lines = self.leave() if reply is None else self.receive(reply)
+        except KeyboardInterrupt:
+            for line in self.interrupt():
+                human.observe(line)
+            raise
+        assert self.summary is not None
+        return self.summary
+
+    # ---- inside a step
+
+    def _next(self, reask_target: int | None) -> None:
+        """Pose the next question, or end the conversation."""
+        if self.quit_requested:
+            self._finish()
+            return
+        selection = self.engine.ask(target=reask_target)
+        if selection is None and reask_target is not None:
+            # No other question about that object (the human reading bars every
+            # wording of a failed question): move on to another.
+            selection = self.engine.ask()
+        if selection is None:
+            self._finish()
+            return
+        reask = selection.query.target == reask_target
+        self.last_selection = selection
+        if reask:
+            self.say("reask", phrases.REASK)
+        self.say("question", selection.query.text)
+        self._turn = _Turn(selection, reask, self.clock())
+
+    def _resolved(self, turn: _Turn, outcome: str) -> None:
+        self._turn = None
+        self.curve.append(self.engine.kb.percent)
+        again = outcome == "ambiguous" and self.policy.reask
+        self._next(turn.selection.query.target if again else None)
+
+    def _finish(self) -> None:
         if not self.quit_requested and self.engine.stop_reason == "no_candidates":
             stuck = self.engine.indescribable()
             if stuck:
                 self.say("indescribable", phrases.indescribable(len(stuck)))
-        summary = self._summary(started)
+        summary = self._summary()
+        self.summary = summary
         self.say("summary", phrases.summary_line(summary))
         for obs in self.observers:
             obs.on_end(self, summary)
-        if interrupt is not None:
-            raise interrupt
-        return summary
 
-    def _turn(self, selection: Selection, reask: bool) -> str:
-        """Pose one question and deal with replies until it is resolved."""
-        query = selection.query
-        if reask:
-            self.say("reask", phrases.REASK)
-        self.say("question", query.text)
-        asked_at = self.clock()
-        unusable = 0
-        while True:
-            reply = self.human.act()
-            if reply is None:  # the human has gone: end as after /quit
-                self.quit_requested = True
-                self._fail(selection, reask, None, None, "quit", asked_at)
-                return "quit"
-            for obs in self.observers:
-                obs.on_reply(reply)
-            text = reply.text.strip()
-            if text.startswith("/") and reply.meaning is None:
-                outcome = self._command(selection, reask, text, asked_at)
-                if outcome is not None:
-                    return outcome
-                continue
-            meaning = self.robot.understand(reply, query.type)
-            outcome = self._respond(selection, reask, reply, meaning, asked_at)
-            if outcome is not None:
-                return outcome
-            unusable += 1
-            if self.policy.max_unusable and unusable >= self.policy.max_unusable:
-                self._fail(selection, reask, reply.text, meaning, "unusable", asked_at)
-                self.say("ack", phrases.GIVE_UP)
-                return "unusable"
-
-    def _respond(
-        self,
-        selection: Selection,
-        reask: bool,
-        reply: Reply,
-        meaning: Meaning,
-        asked_at: float,
-    ) -> str | None:
-        """Act on a reply's meaning; None means the question still stands."""
-        intent = meaning.intent
-        if intent == "answer" and meaning.has_label():
-            before = self.engine.kb.percent
-            update = self.engine.tell(answer_of(meaning))
-            self._persist()
-            self._record(selection, reask, reply.text, meaning, "answered", asked_at)
-            self.say("learned", phrases.learned_line(update, before, self.engine.kb))
-            for conflict in phrases.conflict_lines(update):
-                self.say("conflict", conflict)
-            self._knowledge_changed()
-            return "answered"
+    def _respond(self, turn: _Turn, text: str, parse: Parse) -> str | None:
+        """Act on what a reply says; None means the question still stands."""
+        query = turn.selection.query
+        intent = parse.intent
+        if intent == "answer":
+            answer = answer_of(parse, self.engine.kb.features)
+            if not answer.is_empty:
+                update = self.engine.tell(answer)
+                self.persist()
+                self._record(turn, text, parse, "answered")
+                learned = phrases.Learned.of(update)
+                self.say("learned", learned.text, learned)
+                for conflict in phrases.conflict_lines(update):
+                    self.say("conflict", conflict)
+                self.knowledge_changed()
+                return "answered"
         if intent == "clarify":
-            self._fail(selection, reask, reply.text, meaning, "ambiguous", asked_at)
+            self._fail(turn, text, parse, "ambiguous")
             self.say("ack", phrases.AMBIGUOUS_ACK)
             return "ambiguous"
         if intent == "dont_know":
-            self._fail(selection, reask, reply.text, meaning, "dont_know", asked_at)
+            self._fail(turn, text, parse, "dont_know")
             self.say("ack", phrases.DONT_KNOW_ACK)
             return "dont_know"
         if intent == "quit":
             self.quit_requested = True
-            self._fail(selection, reask, reply.text, meaning, "quit", asked_at)
+            self._fail(turn, text, parse, "quit")
             return "quit"
         if intent == "help":
             self.say("help", phrases.ANSWER_HELP)
             return None
-        self.say("hint", phrases.hint_for(reply.text, meaning, selection.query.type))
+        self.say("hint", phrases.hint_for(text, query.type))
         return None
 
-    def _command(self, selection: Selection, reask: bool, text: str, asked_at: float) -> str | None:
+    def _command(self, text: str) -> str | None:
         name, _, argument = text[1:].partition(" ")
-        name, argument = name.lower(), argument.strip()
-        if name == "skip":
-            self._fail(selection, reask, text, None, "skipped", asked_at)
-            self.say("ack", phrases.SKIPPED)
-            return "skipped"
-        if name == "quit":
+        command = self.commands.get(name.lower())
+        if command is None:
+            self.say("info", phrases.unknown_command(name.lower()))
+            return None
+        return command.run(self, argument.strip())
+
+    def withdraw(self, outcome: str) -> str:
+        """End the pending question without an answer: a command's doing ("skipped",
+        "withdrawn", "quit"). The record keeps the command as it was typed."""
+        assert self._turn is not None, "a command runs while a question is pending"
+        if outcome == "quit":
             self.quit_requested = True
-            self._fail(selection, reask, text, None, "quit", asked_at)
-            return "quit"
-        if name == "undo":
-            if not self.engine.can_undo:
-                self.say("info", phrases.NOTHING_TO_UNDO)
-                return None
-            # The question may name what is undone, so it is withdrawn, then re-chosen.
-            self._fail(selection, reask, text, None, "withdrawn", asked_at)
-            self.engine.undo()
-            self._persist()
-            self.say("info", phrases.undone(self.engine.kb))
-            self._knowledge_changed()
-            return "withdrawn"
-        if name == "forget":
-            label = " ".join(argument.lower().split())
-            if not label:
-                self.say("info", phrases.FORGET_USAGE)
-                return None
-            refusal = self.engine.kb.forget_refusal(label)
-            if refusal is not None or label not in self.engine.kb.known_labels():
-                parts = self.engine.kb.composition_parts(label)
-                self.say("info", phrases.cannot_forget(label, refusal or "unknown", parts))
-                return None
-            self._fail(selection, reask, text, None, "withdrawn", asked_at)
-            n = self.engine.forget(label)
-            self._persist()
-            self.say("info", phrases.forgot(label, n))
-            self._knowledge_changed()
-            return "withdrawn"
-        handled = False
-        for obs in self.observers:
-            handled = obs.on_command(self, name, argument) or handled
-        if not handled:
-            self.say("info", phrases.unknown_command(name))
-        return None
+        self._fail(self._turn, self._command_text, None, outcome)
+        return outcome
 
-    def _fail(
-        self,
-        selection: Selection,
-        reask: bool,
-        reply: str | None,
-        meaning: Meaning | None,
-        outcome: str,
-        asked_at: float,
-    ) -> None:
+    def _fail(self, turn: _Turn, reply: str | None, parse: Parse | None, outcome: str) -> None:
         self.engine.fail(outcome)
-        self._record(selection, reask, reply, meaning, outcome, asked_at)
+        self._record(turn, reply, parse, outcome)
 
-    def _record(
-        self,
-        selection: Selection,
-        reask: bool,
-        reply: str | None,
-        meaning: Meaning | None,
-        outcome: str,
-        asked_at: float,
-    ) -> None:
+    def _record(self, turn: _Turn, reply: str | None, parse: Parse | None, outcome: str) -> None:
         now = self.clock()
         record = QuestionRecord(
             number=len(self.records) + 1,
-            selection=selection,
-            reask=reask,
+            selection=turn.selection,
+            reask=turn.reask,
             reply=reply,
-            meaning=meaning,
+            parse=parse,
             outcome=outcome,
             knowledge=self.engine.kb.percent,
-            asked_at=asked_at,
-            latency=None if reply is None else now - asked_at,
+            asked_at=turn.asked_at,
+            latency=None if reply is None else now - turn.asked_at,
             semantics=self.engine.reading,
         )
         self.records.append(record)
         for obs in self.observers:
             obs.on_record(record)
 
-    def _summary(self, started: float) -> Summary:
+    def _summary(self) -> Summary:
         outcomes = [r.outcome for r in self.records]
         kb = self.engine.kb
         if kb.complete:
@@ -505,6 +440,7 @@ class Conversation:
             reason = "quit"
         else:
             reason = self.engine.stop_reason or "no_candidates"
+        assert self._started is not None
         return Summary(
             questions=self.engine.questions,
             answered=outcomes.count("answered"),
@@ -515,7 +451,67 @@ class Conversation:
             stop_reason=reason,
             knowledge=kb.percent,
             curve=tuple(self.curve),
-            seconds=self.clock() - started,
+            seconds=self.clock() - self._started,
             unusable=outcomes.count("unusable"),
             unanswered=outcomes.count("quit") + outcomes.count("withdrawn"),
+            unusable_replies=self._unusable_replies,
         )
+
+    # ---- the conversation's own commands
+
+    def _own_commands(self) -> tuple[Command, ...]:
+        return (
+            Command("skip", _skip),
+            Command("undo", _undo),
+            Command("forget", _forget, complete=_forgettable),
+            Command("quit", _quit),
+        )
+
+
+def _skip(conversation: Conversation, argument: str) -> str:
+    outcome = conversation.withdraw("skipped")
+    conversation.say("ack", phrases.SKIPPED)
+    return outcome
+
+
+def _quit(conversation: Conversation, argument: str) -> str:
+    return conversation.withdraw("quit")
+
+
+def _undo(conversation: Conversation, argument: str) -> str | None:
+    engine = conversation.engine
+    if not engine.can_undo:
+        conversation.say("info", phrases.NOTHING_TO_UNDO)
+        return None
+    # The question may name what is undone, so it is withdrawn, then re-chosen.
+    outcome = conversation.withdraw("withdrawn")
+    engine.undo()
+    conversation.persist()
+    conversation.say("info", phrases.undone(engine.kb))
+    conversation.knowledge_changed()
+    return outcome
+
+
+def _forget(conversation: Conversation, argument: str) -> str | None:
+    label = " ".join(argument.lower().split())
+    kb = conversation.engine.kb
+    if not label:
+        conversation.say("info", phrases.FORGET_USAGE)
+        return None
+    refusal = kb.forget_refusal(label)
+    if refusal is not None or label not in kb.known_labels():
+        parts = kb.composition_parts(label)
+        conversation.say("info", phrases.cannot_forget(label, refusal or "unknown", parts))
+        return None
+    outcome = conversation.withdraw("withdrawn")
+    n = conversation.engine.forget(label)
+    conversation.persist()
+    conversation.say("info", phrases.forgot(label, n))
+    conversation.knowledge_changed()
+    return outcome
+
+
+def _forgettable(conversation: Conversation) -> list[str]:
+    """What /forget can take: known labels, not white and black, not "red circle"."""
+    kb = conversation.engine.kb
+    return [label for label in kb.known_labels() if kb.forget_refusal(label) is None]

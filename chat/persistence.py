@@ -33,19 +33,21 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
 
 from curiobot.chat import safeio
-from curiobot.chat.conversation import QuestionRecord, QuietObserver
+from curiobot.chat.commands import Command
+from curiobot.chat.conversation import QuietObserver
 from curiobot.chat.errors import UsageError
 
 if TYPE_CHECKING:
     from filelock import BaseFileLock
 
-    from curiobot.chat.conversation import Conversation, Summary
+    from curiobot.chat.conversation import Conversation
+    from curiobot.chat.messages import QuestionRecord, Summary
     from curiobot.core.memory import Memory
     from curiobot.scenes.model import PerceivedScene
 
@@ -274,10 +276,22 @@ class KnowledgeFile:
             self._lock = None
 
 
+def state_dir() -> Path:
+    """Where per-user state (input history, recovery copies) lives.
+
+    $CURIOBOT_STATE_DIR wins (tests point it at a temp dir), then the XDG base
+    directory spec's $XDG_STATE_HOME, then its default ~/.local/state.
+    """
+    explicit = os.environ.get("CURIOBOT_STATE_DIR")
+    if explicit:
+        return Path(explicit)
+    xdg = os.environ.get("XDG_STATE_HOME")
+    base = Path(xdg) if xdg else Path.home() / ".local" / "state"
+    return base / "curiobot"
+
+
 def recovery_path(kb: Path, session_id: str) -> Path:
     """Where knowledge that could not be saved to `kb` is kept instead (the state folder)."""
-    from curiobot.chat.ui.humans import state_dir
-
     return state_dir() / "unsaved" / f"{Path(kb).stem}-{session_id}.json"
 
 
@@ -324,9 +338,11 @@ class KnowledgeSaver(QuietObserver):
         if self.file is not None and (self.unsaved or not self.path.exists()):  # type: ignore[union-attr]
             self._save_kb(conversation, announce=False)
 
-    def on_command(self, conversation: Conversation, name: str, argument: str) -> bool:
-        if name != "save":
-            return False
+    def commands(self) -> Sequence[Command]:
+        return (Command("save", self._save),)
+
+    def _save(self, conversation: Conversation, argument: str) -> None:
+        """/save [FILE]: to the --kb file, or to another knowledge file."""
         from curiobot.chat.ui import text as ui_text
 
         if not argument:
@@ -334,15 +350,14 @@ class KnowledgeSaver(QuietObserver):
                 conversation.say("info", ui_text.line("save_usage"))
             else:
                 self._save_kb(conversation, announce=True)
-            return True
+            return
         target = self._save_target(conversation, argument)
         if target is None:
-            return True
+            return
         if self.file is not None and safeio.same_file(target, self.file.path):
             self._save_kb(conversation, announce=True)
-            return True
+            return
         self._save_other(conversation, target)
-        return True
 
     def _save_target(self, conversation: Conversation, argument: str) -> Path | None:
         from curiobot.chat.ui import text as ui_text

@@ -6,13 +6,14 @@ Kept apart from the loop so that the wording is data and the loop is logic.
 from __future__ import annotations
 
 import tomllib
+from dataclasses import dataclass
 from functools import cache
 from importlib.resources import files
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from curiobot.chat.conversation import Meaning, Summary
-    from curiobot.core.knowledge import KnowledgeBase
+    from curiobot.chat.messages import Summary
+    from curiobot.core.knowledge import KnowledgeBase, Update
 
 
 @cache
@@ -43,8 +44,12 @@ def known_summary(kb: KnowledgeBase) -> str:
     labeled = (kb.label_of(i) for i in kb.labeled_objects)
     objects = list(dict.fromkeys([*known["objects"], *(o for o in labeled if o)]))
     in_objects = {w for o in objects for w in o.split()}
-    loose = [c for c in known["colors"] if c not in in_objects]
-    loose += [s for s in known["shapes"] if s not in in_objects]
+    loose = [
+        label
+        for f in kb.features
+        for label in known.get(f"{f.name}s", ())
+        if label not in in_objects
+    ]
     words = objects + loose
     if not words:
         return line("known_nothing")
@@ -52,38 +57,53 @@ def known_summary(kb: KnowledgeBase) -> str:
     return line("known", what=what)
 
 
-def learned_line(update: Any, before: float, kb: KnowledgeBase) -> str:
-    """ "Learned: orange trapezoid. That also labels 2 other orange objects." """
-    labels = [label for feature, label in update.learned if feature != "object"]
-    obj = update.object_label
-    if obj:
-        # A compositional label already says its features ("orange trapezoid").
-        within = all(f" {label} " in f" {obj} " for label in labels)
-        labels = [obj] if within else [*labels, obj]
-    if not labels:
-        return line("learned_nothing_new")
-    text = line("learned", labels=" ".join(labels) if len(labels) <= 2 else join_words(labels))
-    n = update.propagated
-    if n == 1:
-        text += " " + line("implies_object")
-    elif n > 1:
-        text += " " + line("implies_objects", n=n)
-    return text
+@dataclass(frozen=True, slots=True)
+class Learned:
+    """What one answer taught, as the "Learned: ..." line says it (a view of an Update)."""
+
+    #: The labels to name: a compositional object label stands for its features.
+    labels: tuple[str, ...]
+    #: Other objects that the same instances labeled.
+    propagated: int
+
+    @classmethod
+    def of(cls, update: Update) -> Learned:
+        labels = [label for feature, label in update.learned if feature != "object"]
+        obj = update.object_label
+        if obj:
+            # A compositional label already says its features ("orange trapezoid").
+            within = all(f" {label} " in f" {obj} " for label in labels)
+            labels = [obj] if within else [*labels, obj]
+        return cls(tuple(labels), update.propagated)
+
+    @property
+    def text(self) -> str:
+        """ "Learned: orange trapezoid. That also labels 2 other objects." """
+        labels = list(self.labels)
+        if not labels:
+            return line("learned_nothing_new")
+        said = " ".join(labels) if len(labels) <= 2 else join_words(labels)
+        text = line("learned", labels=said)
+        n = self.propagated
+        if n == 1:
+            text += " " + line("implies_object")
+        elif n > 1:
+            text += " " + line("implies_objects", n=n)
+        return text
 
 
-def conflict_lines(update: Any) -> list[str]:
+def conflict_lines(update: Update) -> list[str]:
     return [
-        line("conflict", old=c.known, new=c.given, feature=c.feature)
-        for c in getattr(update, "conflicts", ())
+        line("conflict", old=c.known, new=c.given, feature=c.feature) for c in update.conflicts
     ]
 
 
-def hint_for(text: str, meaning: Meaning, expect: str) -> str:
-    """A short, helpful answer to a reply the robot cannot use."""
+def hint_for(text: str, expect: str) -> str:
+    """A short, helpful answer to a reply the robot cannot use (to a question of `expect`)."""
     if not text.strip():
         return line("hint_empty")
-    key = f"hint_{expect}" if expect in ("object", "color", "shape") else "hint_other"
-    return line(key)
+    key = f"hint_{expect}"
+    return line(key) if key in _lines() else line("hint_other")
 
 
 def summary_line(summary: Summary) -> str:

@@ -18,15 +18,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from curiobot.chat.conversation import (
-    Conversation,
-    Policy,
-    QuietObserver,
-    Reply,
-    Robot,
-    RobotLine,
-    Summary,
-)
+from curiobot.chat.conversation import Conversation, Policy, QuietObserver, Robot
+from curiobot.chat.messages import Reply, RobotLine, Summary
 from curiobot.chat.persistence import KnowledgeSaver
 from curiobot.chat.transcript import (
     HEADER_DEFAULTS,
@@ -35,6 +28,7 @@ from curiobot.chat.transcript import (
     Transcript,
     TranscriptError,
     TranscriptMismatch,
+    feature_list,
     parse_transcript,
 )
 
@@ -72,14 +66,13 @@ def _replay(transcript: Transcript, work: Path) -> ReplayResult:
     summary: Summary | None = None
     try:
         while True:
-            engine, conversation_for = _session(transcript, header, kb_path, work)
+            engine, conversation = _session(transcript, header, kb_path, work)
             state = _state_of(engine)
             if human is None:
                 human = ScriptedHuman(transcript, state)
             else:
                 human.resume(state)
-            conversation = conversation_for(human)
-            summary = conversation.run()
+            summary = conversation.run(human)
             human.finish()  # checks what follows; stops at a restart line
             if human.restart is None:
                 break
@@ -148,6 +141,7 @@ def _options(transcript: Transcript, header: dict[str, str], kb: Path | None) ->
     try:
         return ChatOptions(
             knows=header["knows"],
+            features=feature_list(header["features"]),
             strategy=header["strategy"],
             kb=kb,
             max_level=int(header["max-level"]),
@@ -161,14 +155,13 @@ def _options(transcript: Transcript, header: dict[str, str], kb: Path | None) ->
 
 def _session(
     transcript: Transcript, header: dict[str, str], kb_path: Path | None, work: Path
-) -> tuple[Engine, Callable[[ScriptedHuman], Conversation]]:
-    """Build the engine and a conversation factory exactly as the chat does."""
+) -> tuple[Engine, Conversation]:
+    """Build the engine and the conversation exactly as the chat does."""
     from curiobot.chat.errors import UsageError
     from curiobot.chat.persistence import KnowledgeFile, check_fits
-    from curiobot.chat.session import load_scene_for_chat
+    from curiobot.chat.session import knowledge_base, load_scene_for_chat
     from curiobot.core.engine import Engine
     from curiobot.core.errors import KnowledgeError
-    from curiobot.core.knowledge import KnowledgeBase
     from curiobot.scenes.model import SceneError
 
     options = _options(transcript, header, kb_path)
@@ -179,7 +172,7 @@ def _session(
         scene = load_scene_for_chat(options)
         if memory is not None and kb_path is not None:
             check_fits(memory, kb_path, scene.perceived)
-        kb = KnowledgeBase.from_scene(scene.perceived, knows=options.knows, memory=memory)
+        kb = knowledge_base(scene.perceived, options, memory)
         engine = Engine(
             kb,
             options.strategy,
@@ -191,13 +184,8 @@ def _session(
         if kb_file is not None:
             kb_file.close()
         raise TranscriptError(f"{transcript.path}:1: {exc}") from None
-    robot = Robot(engine)
-    policy = Policy(reask=options.reask)
-
-    def conversation_for(human: ScriptedHuman) -> Conversation:
-        return Conversation(robot, human, [_ClosingSaver(kb_file, confine=work)], policy)
-
-    return engine, conversation_for
+    saver = _ClosingSaver(kb_file, confine=work)
+    return engine, Conversation(Robot(engine), [saver], Policy(reask=options.reask))
 
 
 class _ClosingSaver(KnowledgeSaver):
@@ -291,6 +279,7 @@ def _header_for(context: SessionContext) -> dict[str, str]:
     return {
         "scene": scene,
         "knows": options.knows,
+        "features": ", ".join(options.features),
         "strategy": options.strategy,
         "seed": str(context.scene.seed),
         "reask": "on" if options.reask else "off",

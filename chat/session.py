@@ -3,9 +3,10 @@
 `build_session` turns `ChatOptions` into the parts of one conversation: the
 truth scene (bundled, a file, or generated) rendered to pixels and perceived
 (the robot always perceives from pixels, never reads labels), the knowledge
-base (with --knows and whatever a --kb file remembers), the engine, the human
-(keyboard, pipe or the --oracle demo), and the observers (display, knowledge
-saver, event log, and any extra ones handed in, such as a transcript recorder).
+base (with --knows, --features and whatever a --kb file remembers), the
+engine, the conversation and its observers (display, knowledge saver, event
+log, and any extra ones handed in, such as a transcript recorder), and the
+human who steps it (keyboard, pipe or the --oracle demo).
 
 Everything a user can get wrong is checked first and cheaply, before OpenCV
 and spaCy load: conflicting options, an unreadable or corrupt --kb file, a log
@@ -26,26 +27,26 @@ from functools import cache
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
 
-from curiobot.chat.conversation import Conversation, Observer, Policy, Robot, Summary
+from curiobot.chat.conversation import Conversation, Observer, Policy, Robot
 from curiobot.chat.errors import UsageError
+from curiobot.scenes.bundled import PAPER_KNOWS
 
 if TYPE_CHECKING:
     import numpy as np
 
     from curiobot.chat.conversation import Human
+    from curiobot.chat.messages import Summary
     from curiobot.chat.persistence import EventLog, KnowledgeSaver
     from curiobot.chat.safeio import FileUse
-    from curiobot.chat.ui.display import Display, SceneView
-    from curiobot.core.engine import Engine
+    from curiobot.chat.ui.display import Display
+    from curiobot.chat.ui.views import SceneView
     from curiobot.core.knowledge import KnowledgeBase
     from curiobot.core.memory import Memory
-    from curiobot.nlu import Parser
+    from curiobot.nlu import Parse, Parser
     from curiobot.scenes.model import PerceivedScene, Scene
 
-#: What the robot knows without --knows: the paper's initial labels (SPEC section 3).
-DEFAULT_KNOWS = "pink star, green arrow, blue heart, yellow cross"
-#: The scene opened without a scene option.
-DEFAULT_SCENE = "scene12"
+#: The features a session learns without --features: the paper's color and shape.
+DEFAULT_FEATURES: tuple[str, ...] = ("color", "shape")
 #: Seconds between the simulated human's turns in a terminal, so a viewer can follow.
 ORACLE_PACE = 0.8
 #: The longest --pace: beyond a minute between turns a demo is not a demo.
@@ -60,8 +61,10 @@ class ChatOptions:
     image: Path | None = None
     objects: int | None = None
     seed: int | None = None
-    knows: str = DEFAULT_KNOWS
+    knows: str = PAPER_KNOWS
     strategy: str = "proposed"
+    #: The features the robot learns (core.features.FEATURES): size too, with "size".
+    features: tuple[str, ...] = DEFAULT_FEATURES
     #: The reading of context (core.readings): "human" asks only clear questions.
     semantics: str = "human"
     kb: Path | None = None
@@ -89,6 +92,13 @@ class ChatOptions:
             raise UsageError(f"--pace must be a number of seconds from 0 to {MAX_PACE:g}")
         if self.seed is not None and self.seed < 0:
             raise UsageError(f"--seed must not be negative, got {self.seed}")
+        from curiobot.core.errors import KnowledgeError
+        from curiobot.core.features import features_named
+
+        try:
+            features_named(self.features)
+        except KnowledgeError as exc:
+            raise UsageError(f"--features: {exc}") from None
 
     @classmethod
     def from_args(cls, args: argparse.Namespace) -> ChatOptions:
@@ -102,6 +112,7 @@ class ChatOptions:
             seed=args.seed,
             knows=args.knows,
             strategy=args.strategy,
+            features=args.features,
             semantics=args.semantics,
             kb=path(args.kb),
             log=path(args.log),
@@ -142,10 +153,11 @@ ObserverFactory = Callable[[SessionContext], Observer]
 
 @dataclass
 class ChatSession:
-    """A ready conversation and the parts the command needs after it."""
+    """A ready conversation, the human who steps it, and the parts the command needs after it."""
 
     options: ChatOptions
     conversation: Conversation
+    human: Human
     display: Display
     saver: KnowledgeSaver
     log: EventLog | None
@@ -166,7 +178,7 @@ class ChatSession:
         if self.parser is not None:
             self.parser.start()  # spaCy loads while the person reads the first question
         try:
-            return self.conversation.run()
+            return self.conversation.run(self.human)
         finally:
             try:
                 if self.log is not None:
@@ -255,7 +267,7 @@ class BackgroundParser:
         assert self._parser is not None
         return self._parser
 
-    def parse(self, text: str, expect: str | None = None) -> Any:
+    def parse(self, text: str, expect: str | None = None) -> Parse:
         return self.ready().parse(text, expect=expect)
 
 
@@ -348,7 +360,7 @@ def _assemble(
 ) -> ChatSession:
     from curiobot.chat.persistence import EventLog, KnowledgeSaver
 
-    kb = _knowledge_base(scene.perceived, options.knows, memory)
+    kb = knowledge_base(scene.perceived, options, memory)
     from curiobot.core.engine import Engine
 
     engine = Engine(
@@ -378,11 +390,10 @@ def _assemble(
     # Extra observers (a transcript recorder, ...) plug in here, after the built-in ones.
     observers.extend(factory(context) for factory in extra_observers)
 
-    human = _human(options, scene, interactive, stdin, display, engine)
-    policy = Policy(reask=options.reask)
-    conversation = Conversation(robot, human, observers, policy, clock=clock)
+    conversation = Conversation(robot, observers, Policy(reask=options.reask), clock=clock)
     display.bind(conversation)
-    return ChatSession(options, conversation, display, saver, log, session_id, parser)
+    human = _human(options, scene, interactive, stdin, display, conversation)
+    return ChatSession(options, conversation, human, display, saver, log, session_id, parser)
 
 
 def _check_strategy(name: str) -> None:
@@ -391,10 +402,16 @@ def _check_strategy(name: str) -> None:
     get_strategy(name)  # raises KnowledgeError naming the known strategies
 
 
-def _knowledge_base(perceived: PerceivedScene, knows: str, memory: Memory | None) -> KnowledgeBase:
+def knowledge_base(
+    perceived: PerceivedScene, options: ChatOptions, memory: Memory | None
+) -> KnowledgeBase:
+    """The knowledge base of a session: --features, --knows and what a --kb file remembers."""
+    from curiobot.core.features import features_named
     from curiobot.core.knowledge import KnowledgeBase
 
-    return KnowledgeBase.from_scene(perceived, knows=knows, memory=memory)
+    return KnowledgeBase.from_scene(
+        perceived, features=features_named(options.features), knows=options.knows, memory=memory
+    )
 
 
 def load_scene_for_chat(options: ChatOptions) -> LoadedScene:
@@ -405,14 +422,13 @@ def load_scene_for_chat(options: ChatOptions) -> LoadedScene:
     as it is, and has no truth (no --oracle).
     """
     from curiobot.scenes.model import PerceivedScene
-    from curiobot.scenes.perception import perceive, perceive_file
+    from curiobot.scenes.perception import perceive, perceive_file, read_image
     from curiobot.scenes.render import render
 
     if options.image is not None:
         perceived = perceive_file(options.image)  # its errors name the file
-        return LoadedScene(
-            _image_for_display(options.image), perceived, None, options.image.name, 0
-        )
+        image = read_image(options.image)
+        return LoadedScene(image, perceived, None, options.image.name, 0)
 
     truth: Any
     if options.objects is not None:
@@ -422,7 +438,7 @@ def load_scene_for_chat(options: ChatOptions) -> LoadedScene:
         truth = scene_for_seed(options.objects, seed)
         source = f"generated scene ({options.objects} objects, seed {seed})"
     else:
-        from curiobot.scenes.bundled import BUNDLED, load_bundled
+        from curiobot.scenes.bundled import BUNDLED, DEFAULT_SCENE, load_bundled
 
         name = options.scene or DEFAULT_SCENE
         if options.scene is None or (name in BUNDLED and not Path(name).exists()):
@@ -451,27 +467,6 @@ def load_scene_file(name: str | Path) -> Scene | PerceivedScene:
         raise SceneError(f"scene file {name} is nested too deeply to be a scene") from None
 
 
-def _image_for_display(path: Path) -> np.ndarray:
-    """An image file as 8-bit BGR on white, as perception sees it (alpha over white)."""
-    import cv2
-    import numpy as np
-
-    from curiobot.scenes.model import SceneError
-
-    image = cv2.imdecode(np.fromfile(str(path), dtype=np.uint8), cv2.IMREAD_UNCHANGED)
-    if image is None:
-        raise SceneError(f"{path} is not an image OpenCV can read")
-    if image.dtype == np.uint16:
-        image = (image >> 8).astype(np.uint8)
-    if image.ndim == 2:
-        return cv2.cvtColor(image, cv2.COLOR_GRAY2BGR)
-    if image.shape[2] == 4:
-        alpha = image[:, :, 3:4].astype(np.float32) / 255.0
-        over_white = image[:, :, :3].astype(np.float32) * alpha + 255.0 * (1 - alpha)
-        return np.rint(over_white).astype(np.uint8)
-    return image[:, :, :3]
-
-
 def _scene_view(
     scene: LoadedScene, options: ChatOptions, interactive: bool, session_id: str
 ) -> SceneView:
@@ -481,7 +476,7 @@ def _scene_view(
     scripts and tests leave nothing behind.
     """
     from curiobot.chat.safeio import make_parent, reason, remove_at_exit
-    from curiobot.chat.ui.display import SceneView
+    from curiobot.chat.ui.views import SceneView
     from curiobot.scenes.model import SceneError
 
     # Removed when the program ends: a temp folder per session would pile up.
@@ -506,16 +501,20 @@ def _scene_view(
 
 def _display(view: SceneView, options: ChatOptions, interactive: bool, stdout: IO[str]) -> Display:
     from curiobot.chat.ui.display import Display
+    from curiobot.chat.ui.render import PlainDisplay, Renderer, RichDisplay
 
+    renderer: Renderer
     if not interactive:
-        return Display(view, plain=stdout, study=options.study, echo_replies=options.oracle)
-    from rich.console import Console
+        renderer = PlainDisplay(stdout)
+    else:
+        from rich.console import Console
 
-    console = Console(file=stdout, highlight=False)
-    if console.color_system is not None:
-        # The drawing needs 24-bit color; rich only guesses it from $COLORTERM.
-        console = Console(file=stdout, highlight=False, color_system="truecolor")
-    return Display(view, console=console, study=options.study, echo_replies=options.oracle)
+        console = Console(file=stdout, highlight=False)
+        if console.color_system is not None:
+            # The drawing needs 24-bit color; rich only guesses it from $COLORTERM.
+            console = Console(file=stdout, highlight=False, color_system="truecolor")
+        renderer = RichDisplay(console)
+    return Display(view, renderer, study=options.study, echo_replies=options.oracle)
 
 
 def _human(
@@ -524,40 +523,37 @@ def _human(
     interactive: bool,
     stdin: IO[bytes],
     display: Display,
-    engine: Engine,
+    conversation: Conversation,
 ) -> Human:
     from curiobot.chat.ui import humans
 
     if options.oracle:
-        import numpy as np
-
-        from curiobot.chat.sim.oracle import Oracle
+        from curiobot.chat.sim.human import SimulatedHuman
+        from curiobot.chat.sim.oracle import Oracle, oracle_rng
         from curiobot.chat.sim.readers import DEFAULT_PANEL
 
         assert scene.truth is not None  # ChatOptions refuses --oracle with --image
         pace = options.pace if options.pace is not None else (ORACLE_PACE if interactive else 0.0)
         # Under the human reading the demo's human reads as a panel of people would.
         panel = DEFAULT_PANEL if options.semantics == "human" else None
-        oracle = Oracle(scene.truth, np.random.default_rng(scene.seed), panel=panel)
-        return humans.OracleHuman(oracle, delay=pace, notice=display.notice)
+        rng = oracle_rng(scene.seed, len(scene.truth.objects), options.strategy)
+        oracle = Oracle(scene.truth, rng, panel=panel, features=options.features)
+        return SimulatedHuman(oracle, tries=2, delay=pace, notice=display.notice)
     if not interactive:
         return humans.PipedHuman(stdin, notice=display.notice)
-    from curiobot.chat.ui import text as ui_text
-
+    registry = conversation.commands
     completer = humans.ReplyCompleter(
-        [c.name for c in ui_text.commands(study=options.study)],
-        known=lambda: sorted(engine.kb.known_labels()),
+        registry.names(study=options.study),
+        known=lambda: sorted(conversation.engine.kb.known_labels()),
         vocabulary=_vocabulary,
-        forgettable=lambda: [
-            label for label in engine.kb.known_labels() if engine.kb.forget_refusal(label) is None
-        ],
+        arguments=lambda name: registry.arguments(name, conversation),
     )
     return humans.KeyboardHuman(completer, notice=display.notice, history=humans.history_path())
 
 
 @cache
 def _vocabulary() -> tuple[str, ...]:
-    """Color and shape words, offered by Tab after the known labels.
+    """Labels of every feature the NLU knows, offered by Tab after the known labels.
 
     The parser's lexicon when it loads, else SPEC's palette and shape names, so
     that completion never depends on the NLU's internals being importable.
@@ -567,6 +563,8 @@ def _vocabulary() -> tuple[str, ...]:
 
         lexicon = load_lexicon()
         words = set(lexicon.colors) | set(lexicon.shapes)
+        for labels in lexicon.extra.values():
+            words |= labels
     except (ImportError, ValueError, OSError):
         from curiobot.scenes.palette import DEFAULT_COLORS
         from curiobot.scenes.shapes import SHAPES

@@ -17,7 +17,8 @@ from typing import Any, Literal
 
 import regex
 
-from curiobot.chat.conversation import Reply, RobotLine
+from curiobot.chat.messages import Reply, RobotLine
+from curiobot.scenes.bundled import DEFAULT_SCENE, PAPER_KNOWS
 
 #: Seconds one `robot /regex/` may take to match a line. A transcript is
 #: untrusted input, and a pattern such as ^(\w+\s?)*$ can take exponential time.
@@ -28,8 +29,9 @@ _NUMBER = re.compile(r"[0-9]{1,18}")
 
 #: Header keys and their defaults (the chat's defaults, SPEC section 3).
 HEADER_DEFAULTS: dict[str, str] = {
-    "scene": "scene12",
-    "knows": "pink star, green arrow, blue heart, yellow cross",
+    "scene": DEFAULT_SCENE,
+    "knows": PAPER_KNOWS,
+    "features": "color, shape",
     "strategy": "proposed",
     "seed": "0",
     "reask": "on",
@@ -112,7 +114,7 @@ _ASKED = re.compile(r"^asked\s*(?P<op>>=|<=|==|=|>|<)?\s*(?P<n>\d+)(?:\s+questio
 _RESTART = re.compile(r"^restart(?:\s*:\s*(?P<text>.*))?$")
 _MODES = {":": "exact", "~": "contains", "/": "regex", "!": "not"}
 #: Header keys a restart may change (the knowledge file always carries over).
-RESTART_KEYS = ("scene", "knows", "strategy", "seed", "reask", "max-level", "semantics")
+RESTART_KEYS = ("scene", "knows", "features", "strategy", "seed", "reask", "max-level", "semantics")
 
 
 def parse_transcript(path: str | Path, text: str | None = None) -> Transcript:
@@ -146,7 +148,7 @@ def parse_transcript(path: str | Path, text: str | None = None) -> Transcript:
         )
     if not any(s.kind == "human" for s in steps) and not any(s.kind == "robot" for s in steps):
         raise TranscriptError(f"{p}:1: the transcript has no human or robot lines")
-    for key in ("seed", "max-level", "reask", "semantics"):
+    for key in ("seed", "max-level", "reask", "semantics", "features"):
         problem = _bad_setting(key, header[key])
         if problem:
             raise TranscriptError(f"{p}:{header_lines.get(key, 1)}: {problem}")
@@ -177,7 +179,20 @@ def _bad_setting(key: str, value: str) -> str | None:
         return f"'reask:' must be on or off, got {value!r}"
     if key == "semantics" and value not in ("human", "paper"):
         return f"'semantics:' must be human or paper, got {value!r}"
+    if key == "features":
+        from curiobot.core.errors import KnowledgeError
+        from curiobot.core.features import features_named
+
+        try:
+            features_named(feature_list(value))
+        except KnowledgeError as exc:
+            return f"'features:' {exc}"
     return None
+
+
+def feature_list(value: str) -> tuple[str, ...]:
+    """ "color, shape, size" -> ("color", "shape", "size")."""
+    return tuple(name for name in (part.strip() for part in value.split(",")) if name)
 
 
 def _parse_step(path: Path, n: int, line: str) -> Step | None:

@@ -11,7 +11,7 @@ from curiobot.core.answer import Answer
 from curiobot.core.bound import lower_bound
 from curiobot.core.engine import Engine, Update
 from curiobot.core.errors import KnowledgeError
-from curiobot.core.features import COLOR, DEFAULT_FEATURES, SHAPE, FeatureType
+from curiobot.core.features import COLOR, DEFAULT_FEATURES, FEATURES, SHAPE, SIZE, FeatureType
 from curiobot.core.knowledge import Conflict, KnowledgeBase
 from curiobot.core.memory import Memory
 from curiobot.core.queries import Context, LocalItem, Query
@@ -26,7 +26,9 @@ from curiobot.core.strategies import (
 __all__ = [
     "COLOR",
     "DEFAULT_FEATURES",
+    "FEATURES",
     "SHAPE",
+    "SIZE",
     "Answer",
     "Conflict",
     "Context",

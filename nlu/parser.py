@@ -18,9 +18,10 @@ from curiobot.nlu.parse import OBJECT, Expect, Parse
 from curiobot.nlu.pipeline import Pipeline
 
 #: Replies longer than this are refused unparsed: Parse(intent="none",
-#: too_long=True). No one types an answer this long, and the cap keeps the
-#: time of one parse bounded (spaCy itself refuses 1,000,000 characters).
-MAX_REPLY_CHARS = 20_000
+#: too_long=True). No answer to "What is the color of ...?" is this long, and
+#: the cap keeps the time of one parse bounded (spaCy itself refuses 1,000,000
+#: characters). The chat refuses longer replies with the same limit.
+MAX_REPLY_CHARS = 2_000
 
 #: Words of a question that say what it asks for, beside the features' own names.
 _TYPE_WORDS: dict[str, str] = {"colour": "color", "label": OBJECT, "object": OBJECT}

@@ -112,6 +112,18 @@ CANONICAL_SCALE = 28.0
 
 def perceive_file(path: str | Path) -> PerceivedScene:
     """Read an image file and perceive it (SceneError if it is not a readable image)."""
+    image = read_image(path)
+    try:
+        return perceive(image)
+    except SceneError as exc:
+        raise SceneError(f"{path}: {exc}") from None
+
+
+def read_image(path: str | Path) -> np.ndarray:
+    """An image file as the 8-bit BGR on white that perception sees (alpha over white).
+
+    SceneError names the file: missing, not an image, or of a kind perception refuses.
+    """
     p = Path(path)
     if not p.is_file():
         raise SceneError(f"image file not found: {p}")
@@ -120,7 +132,7 @@ def perceive_file(path: str | Path) -> PerceivedScene:
     if image is None:
         raise SceneError(f"{p} is not an image OpenCV can read")
     try:
-        return perceive(image)
+        return _as_bgr(image)
     except SceneError as exc:
         raise SceneError(f"{p}: {exc}") from None
 

@@ -14,8 +14,9 @@ from dataclasses import dataclass
 
 from curiobot.chat.batch.config import BatchConfig, SceneTask
 from curiobot.chat.batch.results import RunResult
-from curiobot.chat.batch.runner import Played, PreparedScene, play
-from curiobot.chat.conversation import Human, QuestionRecord, Summary
+from curiobot.chat.batch.runner import Played, PreparedScene, play, prepare
+from curiobot.chat.conversation import Human
+from curiobot.chat.messages import QuestionRecord, Summary
 from curiobot.core.knowledge import KnowledgeBase
 from curiobot.core.strategies import Strategy
 from curiobot.scenes.model import Scene
@@ -50,17 +51,7 @@ class Simulation:
 
 def prepare_scene(truth: Scene, seed: int = 0) -> PreparedScene:
     """Render a truth scene and perceive it, as batch mode does."""
-    import time
-
-    from curiobot.scenes.perception import match_truth, perceive
-    from curiobot.scenes.render import render
-
-    started = time.perf_counter()
-    perceived = perceive(render(truth))
-    task = SceneTask("custom", len(truth.objects), seed)
-    return PreparedScene(
-        task, truth, perceived, match_truth(perceived, truth), time.perf_counter() - started
-    )
+    return prepare(SceneTask("custom", len(truth.objects), seed), truth)
 
 
 def simulate(
@@ -78,6 +69,7 @@ def simulate(
     reask: bool = False,
     verify: bool | None = None,
     max_level: int = 3,
+    features: tuple[str, ...] = ("color", "shape"),
 ) -> Simulation:
     """One conversation about `truth` until the robot knows every label (or gives up).
 
@@ -87,6 +79,7 @@ def simulate(
     star, ...") or else `initial` objects of the scene drawn from `seed`
     (the scene's own seed when it has one). `verify` (default: on when noise
     or guessing is on) confirms every learned label by a second answer.
+    `features` are what the robot learns: ("color", "shape", "size") adds size.
     """
     if seed is None:
         seed = truth.seed if truth.seed is not None else 0
@@ -102,6 +95,7 @@ def simulate(
         reask=reask,
         max_level=max_level,
         verify=verify,
+        features=features,
     )
     played: Played = play(prepare_scene(truth, seed), strategy, config, human=human)
     return Simulation(played.result, played.summary, played.kb, played.records, played.human)

@@ -11,20 +11,16 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
-#: The paper's four strategies (Sec. 4.2): the default of `curiobot batch`.
-PAPER_STRATEGIES: tuple[str, ...] = ("proposed", "infogain", "unambiguity", "random")
+from curiobot.core.strategies import PAPER_STRATEGIES
+
 #: Strategies of our own (core/ours.py), added by `--strategies all`.
 OUR_STRATEGIES: tuple[str, ...] = ("cover",)
-
-#: The paper's initial knowledge for its worked examples (Sec. 4.2), used for the
-#: bundled scenes unless --initial or --knows says otherwise.
-PAPER_KNOWS = "pink star, green arrow, blue heart, yellow cross"
 
 #: The default size of the random initial subset (Sec. 4.2: "a subset of each scene's objects").
 DEFAULT_INITIAL = 4
 
-#: Bundled scenes by size (the paper's Fig. 3 / Fig. 6 scenes).
-BUNDLED_SCENES: tuple[str, ...] = ("scene12", "scene20", "scene30")
+#: The features a batch learns without --features: the paper's two.
+PAPER_FEATURES: tuple[str, ...] = ("color", "shape")
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,9 +58,11 @@ class BatchConfig:
     verify: bool = False
     #: The reading of context (core.readings): "paper" reproduces the paper.
     semantics: str = "paper"
-    #: The simulated human reads with a panel of person models (chat.readers)
+    #: The simulated human reads with a panel of person models (chat.sim.readers)
     #: instead of the paper's reading alone; None: with the human reading only.
     panel: bool | None = None
+    #: The features the robot learns (core.features.FEATURES); size too with "size".
+    features: tuple[str, ...] = PAPER_FEATURES
 
     @property
     def uses_panel(self) -> bool:
@@ -74,6 +72,12 @@ class BatchConfig:
         doc = asdict(self)
         doc["strategies"] = list(self.strategies)
         doc["panel"] = self.uses_panel
+        # The paper's two features are left unsaid, so that results.json of a
+        # two-feature batch is the file it always was.
+        if self.features == PAPER_FEATURES:
+            del doc["features"]
+        else:
+            doc["features"] = list(self.features)
         return doc
 
 
@@ -84,10 +88,10 @@ def random_tasks(sizes: Sequence[int], scenes: int, seed: int) -> list[SceneTask
 
 def bundled_tasks(seed: int, sizes: Sequence[int] | None = None) -> list[SceneTask]:
     """The three bundled scenes (optionally only those of the given sizes), with seed S."""
-    from curiobot.scenes.bundled import load_bundled
+    from curiobot.scenes.bundled import BUNDLED, load_bundled
 
     tasks = []
-    for name in BUNDLED_SCENES:
+    for name in BUNDLED:
         m = len(load_bundled(name).objects)
         if sizes is None or m in sizes:
             tasks.append(SceneTask(name, m, seed))

@@ -56,8 +56,8 @@ class RunResult:
     initial knowledge; `wrong_labels` counts objects whose final labels
     disagree with ground truth (see `chat.batch.runner.wrong_labels`);
     `curve` is knowledge % after each question, starting with the initial value.
-    `unusable` counts oracle replies the robot could not use (0 in --structured
-    mode, so any NLU miss shows as a difference between the two modes).
+    `unusable` counts replies the robot could not use (0 in --structured mode,
+    so any NLU miss shows as a difference between the two modes).
     """
 
     scene: str

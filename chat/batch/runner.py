@@ -10,7 +10,7 @@ results are the same for any number of processes.
 
 Seeds (SeedSequence entropy, so that streams never overlap):
 - initial subset: [scene seed, objects, INITIAL_STREAM]
-- oracle: [scene seed, objects, crc32(strategy), ORACLE_STREAM]
+- oracle: [scene seed, objects, crc32(strategy), ORACLE_STREAM] (chat.sim.oracle.oracle_rng)
 - engine tie-breaks: the engine's own seed chain, from the scene seed.
 """
 
@@ -20,7 +20,6 @@ import contextlib
 import json
 import os
 import time
-import zlib
 from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,16 +29,9 @@ import numpy as np
 
 from curiobot.chat.batch.config import BatchConfig, SceneTask
 from curiobot.chat.batch.results import InitialKnowledge, RunResult
-from curiobot.chat.conversation import (
-    Conversation,
-    Human,
-    Policy,
-    QuestionRecord,
-    QuietObserver,
-    Robot,
-    Summary,
-)
-from curiobot.chat.sim.human import OracleHuman
+from curiobot.chat.conversation import Conversation, ConversationEngine, Human, Policy, Robot
+from curiobot.chat.messages import QuestionRecord, Summary
+from curiobot.chat.sim.human import SimulatedHuman
 
 if TYPE_CHECKING:
     from curiobot.core.answer import Answer
@@ -48,16 +40,10 @@ if TYPE_CHECKING:
     from curiobot.scenes.model import PerceivedScene, Scene
 
 INITIAL_STREAM = 1
-ORACLE_STREAM = 2
 
 #: Replies the robot may fail to use before it gives up on a question. Batch
 #: needs a limit: a reply the parser misreads would otherwise be re-asked forever.
 MAX_UNUSABLE = 3
-
-
-def stable_hash(text: str) -> int:
-    """A hash that is the same in every process and Python run (unlike hash())."""
-    return zlib.crc32(text.encode("utf-8"))
 
 
 @dataclass(frozen=True, slots=True)
@@ -70,6 +56,8 @@ class PreparedScene:
     #: perceived id -> truth id
     to_truth: Mapping[int, int]
     seconds: float
+    #: truth id -> every true feature label ({"color": ..., "shape": ..., "size": ...}).
+    labels: Mapping[int, Mapping[str, str]]
 
 
 def truth_scene(task: SceneTask) -> Scene:
@@ -82,23 +70,35 @@ def truth_scene(task: SceneTask) -> Scene:
     return load_bundled(task.scene)
 
 
-def prepare(task: SceneTask) -> PreparedScene:
-    """Generate (or load) the truth scene, render it, and perceive it from its pixels."""
+def prepare(task: SceneTask, truth: Scene | None = None) -> PreparedScene:
+    """Generate (or load) the truth scene, render it, and perceive it from its pixels.
+
+    `truth`, when given, is the scene itself (a researcher's own, chat.batch.api).
+    """
     from curiobot.scenes.perception import match_truth, perceive
     from curiobot.scenes.render import render
+    from curiobot.scenes.sizes import truth_sizes
 
     started = time.perf_counter()
-    truth = truth_scene(task)
+    if truth is None:
+        truth = truth_scene(task)
     perceived = perceive(render(truth))
     to_truth = match_truth(perceived, truth)
-    return PreparedScene(task, truth, perceived, to_truth, time.perf_counter() - started)
+    labels = {
+        o.id: {"color": o.color, "shape": o.shape, "size": size}
+        for o, size in zip(truth.objects, truth_sizes(truth), strict=True)
+    }
+    seconds = time.perf_counter() - started
+    return PreparedScene(task, truth, perceived, to_truth, seconds, labels)
 
 
-def initial_objects(prepared: PreparedScene, k: int) -> dict[int, Answer]:
+def initial_objects(
+    prepared: PreparedScene, k: int, features: Sequence[str] = ("color", "shape")
+) -> dict[int, Answer]:
     """The k scene objects the robot knows at the start, drawn from the scene seed.
 
-    Returned as perceived id -> Answer with the object's true color and shape:
-    the robot is told the labels, it does not read them from ground truth.
+    Returned as perceived id -> Answer with the object's true label of every
+    feature: the robot is told the labels, it does not read them from ground truth.
     """
     from curiobot.core.answer import Answer
 
@@ -111,51 +111,41 @@ def initial_objects(prepared: PreparedScene, k: int) -> dict[int, Answer]:
     out: dict[int, Answer] = {}
     for pid, tid in prepared.to_truth.items():
         if tid in truth_ids:
-            t = prepared.truth.object(tid)
-            out[pid] = Answer.of(color=t.color, shape=t.shape)
+            out[pid] = Answer.of(**{f: prepared.labels[tid][f] for f in features})
     return out
 
 
 def initial_kb(prepared: PreparedScene, config: BatchConfig) -> KnowledgeBase:
+    from curiobot.core.features import features_named
     from curiobot.core.knowledge import KnowledgeBase
 
+    features = features_named(config.features)
     if config.knows is not None:
-        return KnowledgeBase.from_scene(prepared.perceived, knows=config.knows)
-    return KnowledgeBase.from_scene(
-        prepared.perceived, known_objects=initial_objects(prepared, config.initial)
-    )
+        return KnowledgeBase.from_scene(prepared.perceived, features=features, knows=config.knows)
+    known = initial_objects(prepared, config.initial, config.features)
+    return KnowledgeBase.from_scene(prepared.perceived, features=features, known_objects=known)
 
 
 def wrong_labels(kb: KnowledgeBase, prepared: PreparedScene) -> int:
     """Objects whose final labels disagree with ground truth.
 
-    An object counts once when its color, its shape or its object label is
-    known and differs from the truth; unknown labels are not wrong (they show
-    as incomplete runs instead).
+    An object counts once when one of its feature labels or its object label
+    is known and differs from the truth; unknown labels are not wrong (they
+    show as incomplete runs instead).
     """
+    from curiobot.core.features import compose
+
     wrong = 0
     for pid, tid in prepared.to_truth.items():
-        t = prepared.truth.object(tid)
-        color = kb.feature_label(pid, "color")
-        shape = kb.feature_label(pid, "shape")
+        truth = prepared.labels[tid]
+        given = [(f.name, kb.feature_label(pid, f.name)) for f in kb.features]
         label = kb.label_of(pid)
-        if (
-            (color is not None and color != t.color)
-            or (shape is not None and shape != t.shape)
-            or (label is not None and label != f"{t.color} {t.shape}")
+        composed = compose(kb.features, [truth[f.name] for f in kb.features])
+        if any(g is not None and g != truth[name] for name, g in given) or (
+            label is not None and label != composed
         ):
             wrong += 1
     return wrong
-
-
-class RecordCollector(QuietObserver):
-    """Keeps every question record, for the --log-dir event logs."""
-
-    def __init__(self) -> None:
-        self.records: list[QuestionRecord] = []
-
-    def on_record(self, record: QuestionRecord) -> None:
-        self.records.append(record)
 
 
 def log_name(task: SceneTask, strategy: str) -> str:
@@ -218,7 +208,7 @@ def play(
     `strategy` may also be a strategy function; `human`, when given, builds the
     human from the truth scene instead of the configured oracle.
     """
-    from curiobot.chat.sim.oracle import Oracle
+    from curiobot.chat.sim.oracle import Oracle, oracle_rng
     from curiobot.chat.sim.readers import DEFAULT_PANEL
     from curiobot.core.bound import lower_bound
     from curiobot.core.engine import Engine
@@ -227,47 +217,44 @@ def play(
     kb = initial_kb(prepared, config)
     initial = InitialKnowledge.from_summary(kb.initial_summary())
     bound = lower_bound(kb)
-    engine: Any = Engine(
+    core_engine = Engine(
         kb, strategy, seed=task.seed, max_level=config.max_level, reading=config.semantics
     )
+    engine: ConversationEngine = core_engine
     describable = None
     if config.semantics == "human":
         from curiobot.core.readings.human import describable_objects
 
         describable = describable_objects(kb)
         bound_describable = lower_bound(kb, objects=describable)
-    name = strategy if isinstance(strategy, str) else engine.strategy_name
+    name = strategy if isinstance(strategy, str) else core_engine.strategy_name
     verifier = None
     if config.verify:
         from curiobot.chat.batch.verify import VerifyingEngine
 
-        engine = verifier = VerifyingEngine(engine, max_level=config.max_level)
+        engine = verifier = VerifyingEngine(core_engine, max_level=config.max_level)
     speaker: Human
     if human is None:
-        oracle_rng = np.random.default_rng(
-            np.random.SeedSequence([task.seed, task.objects, stable_hash(name), ORACLE_STREAM])
-        )
         oracle = Oracle(
             prepared.truth,
-            oracle_rng,
+            oracle_rng(task.seed, task.objects, name),
             noise=config.noise,
             dont_know=config.dont_know,
             guess_ambiguous=config.guess_ambiguous,
             panel=DEFAULT_PANEL if config.uses_panel else None,
+            features=config.features,
         )
-        speaker = OracleHuman(oracle, structured=config.structured)
+        speaker = SimulatedHuman(oracle, structured=config.structured)
     else:
         speaker = human(prepared.truth)
-    collector = RecordCollector()
     conversation = Conversation(
         Robot(engine, None if config.structured else parser),
-        human=speaker,
-        observers=[collector],
         policy=Policy(reask=config.reask, max_unusable=MAX_UNUSABLE),
     )
-    summary = conversation.run()
+    summary = conversation.run(speaker)
+    records = tuple(conversation.records)
     if log_dir is not None:
-        write_log(log_dir / log_name(task, name), collector.records)
+        write_log(log_dir / log_name(task, name), records)
     result = RunResult(
         scene=task.scene,
         scene_seed=task.seed,
@@ -282,7 +269,7 @@ def play(
         lower_bound=bound,
         wrong_labels=wrong_labels(kb, prepared),
         conflicts=len(kb.conflicts),
-        unusable=speaker.unusable if isinstance(speaker, OracleHuman) else 0,
+        unusable=summary.unusable_replies,
         curve=summary.curve,
         verifications=0 if verifier is None else verifier.posed,
         relabeled=0 if verifier is None else verifier.relabeled,
@@ -292,7 +279,7 @@ def play(
         else tuple(sorted(prepared.to_truth[i] for i in engine.indescribable())),
         describable_bound=None if describable is None else bound_describable,
     )
-    return Played(result, kb, speaker, tuple(collector.records), summary)
+    return Played(result, kb, speaker, records, summary)
 
 
 def run_scene(task: SceneTask, config: BatchConfig, log_dir: Path | None = None) -> SceneOutcome:

@@ -26,8 +26,8 @@ meant. One answer is then not proof. The policy (`VerifyingEngine`):
 
 Every verification question is posed through the same conversation loop and
 counts as a question posed (and towards the 10 x m cap). The wrapper is an
-engine to the loop: it answers to the same calls (`ask`, `tell`, `fail`,
-`questions`, `stop_reason`, `kb`) and hands everything else to the real engine.
+engine to the loop: it implements the conversation's engine interface
+(chat.conversation.ConversationEngine) explicitly, wrapping the real engine.
 
 The verification question comes from a shadow knowledge base without the
 instance's label (so that core phrases it and counts its matches with the
@@ -106,12 +106,26 @@ class VerifyingEngine:
     def strategy_name(self) -> str:
         return self.engine.strategy_name
 
-    def __getattr__(self, name: str) -> Any:
-        # can_undo, undo, forget, pending, ...: the real engine's. (Only called for
-        # names the wrapper lacks; "engine" itself must not recurse before __init__.)
-        if name == "engine":
-            raise AttributeError(name)
-        return getattr(self.engine, name)
+    @property
+    def reading(self) -> str:
+        return self.engine.reading
+
+    @property
+    def can_undo(self) -> bool:
+        return self.engine.can_undo
+
+    def undo(self) -> bool:
+        """Undo the last knowledge update; a pending verification question is dropped."""
+        self._pending = None
+        return self.engine.undo()
+
+    def forget(self, label: str) -> int:
+        """Forget a label everywhere; a pending verification question is dropped."""
+        self._pending = None
+        return self.engine.forget(label)
+
+    def indescribable(self) -> tuple[int, ...]:
+        return self.engine.indescribable()
 
     def ask(self, *, target: int | None = None) -> Selection | None:
         if self._pending is not None:
@@ -142,6 +156,7 @@ class VerifyingEngine:
         return self.engine.ask(target=target)
 
     def tell(self, answer: Answer, *, target: int | None = None) -> Update:
+        """Apply an answer: to the real engine, or as a vote on a verified instance."""
         if self._pending is None:
             obj = target if target is not None else self._engine_target()
             update = self.engine.tell(answer, target=target)

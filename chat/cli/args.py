@@ -5,12 +5,34 @@ from __future__ import annotations
 import argparse
 
 
-def seed(text: str) -> int:
-    """argparse type of a --seed: a whole number from 0 up (numpy's generators refuse less)."""
+def _whole(text: str, expected: str, negative: str) -> int:
     try:
         n = int(text)
     except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        raise argparse.ArgumentTypeError(f"expected {expected}, got {text!r}") from None
     if n < 0:
-        raise argparse.ArgumentTypeError(f"a seed must not be negative, got {n}")
+        raise argparse.ArgumentTypeError(negative.format(n=n))
     return n
+
+
+def seed(text: str) -> int:
+    """argparse type of a --seed: a whole number from 0 up (numpy's generators refuse less)."""
+    return _whole(text, "a whole number", "a seed must not be negative, got {n}")
+
+
+def count(text: str) -> int:
+    """argparse type of a count (--initial, --seed of batch): an integer from 0 up."""
+    return _whole(text, "an integer", "expected a non-negative integer, got {n}")
+
+
+def features(text: str) -> tuple[str, ...]:
+    """argparse type of --features: names such as "color,shape,size", each once."""
+    from curiobot.core.errors import KnowledgeError
+    from curiobot.core.features import FEATURES, features_named
+
+    names = tuple(dict.fromkeys(n.strip() for n in text.split(",") if n.strip()))
+    try:
+        features_named(names)
+    except KnowledgeError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+    return tuple(name for name in FEATURES if name in names)

@@ -29,6 +29,8 @@ import tempfile
 from pathlib import Path
 from typing import TYPE_CHECKING
 
+from curiobot.chat.cli.args import count as _count
+from curiobot.chat.cli.args import features as _features
 from curiobot.chat.errors import UsageError
 
 if TYPE_CHECKING:
@@ -59,16 +61,6 @@ def _probability(text: str) -> float:
     if not 0.0 <= p <= 1.0:
         raise argparse.ArgumentTypeError(f"a probability must be in [0, 1], got {text}")
     return p
-
-
-def _count(text: str) -> int:
-    try:
-        n = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected an integer, got {text!r}") from None
-    if n < 0:
-        raise argparse.ArgumentTypeError(f"expected a non-negative integer, got {n}")
-    return n
 
 
 def _positive(text: str) -> int:
@@ -146,6 +138,10 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
     )
     p.add_argument("--max-level", type=int, choices=(1, 2, 3), default=3,
                    help="the most context a question may embed (default 3)")  # fmt: skip
+    p.add_argument(
+        "--features", type=_features, default=("color", "shape"), metavar="LIST",
+        help="what the robot learns: color,shape (default) or color,shape,size",
+    )  # fmt: skip
     p.add_argument("--log-dir", type=Path, default=None, metavar="DIR",
                    help="keep every run's event log (JSONL) here")  # fmt: skip
     p.add_argument("--bundled", action="store_true",
@@ -170,7 +166,8 @@ def strategies_from(text: str | None) -> tuple[str, ...]:
 
 
 def config_from(args: argparse.Namespace):  # -> BatchConfig
-    from curiobot.chat.batch.config import DEFAULT_INITIAL, PAPER_KNOWS, BatchConfig
+    from curiobot.chat.batch.config import DEFAULT_INITIAL, BatchConfig
+    from curiobot.scenes.bundled import PAPER_KNOWS
 
     knows = args.knows
     initial = DEFAULT_INITIAL if args.initial is None else args.initial
@@ -193,6 +190,7 @@ def config_from(args: argparse.Namespace):  # -> BatchConfig
         verify=verify,
         semantics=args.semantics,
         panel=args.panel,
+        features=args.features,
     )
 
 

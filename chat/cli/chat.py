@@ -16,8 +16,9 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from curiobot.chat.cli.args import seed
-from curiobot.chat.session import DEFAULT_KNOWS, ObserverFactory
+from curiobot.chat.cli.args import features, seed
+from curiobot.chat.session import DEFAULT_FEATURES, ObserverFactory
+from curiobot.scenes.bundled import DEFAULT_SCENE, PAPER_KNOWS
 
 if TYPE_CHECKING:
     from curiobot.chat.safeio import FileUse
@@ -32,7 +33,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
             "until it knows every label. Answer in your own words; /help lists the commands."
         ),
     )
-    source = p.add_argument_group("scene (default: the bundled scene12)")
+    source = p.add_argument_group(f"scene (default: the bundled {DEFAULT_SCENE})")
     source.add_argument(
         "--scene", metavar="FILE.json", help="a truth scene file, or a bundled scene name"
     )
@@ -43,9 +44,16 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     source.add_argument("--seed", type=seed, metavar="S", help="the generated scene's seed")
     p.add_argument(
         "--knows",
-        default=DEFAULT_KNOWS,
+        default=PAPER_KNOWS,
         metavar="LABELS",
-        help=f'labels the robot knows at the start (default "{DEFAULT_KNOWS}"; "" for none)',
+        help=f'labels the robot knows at the start (default "{PAPER_KNOWS}"; "" for none)',
+    )
+    p.add_argument(
+        "--features",
+        type=features,
+        default=DEFAULT_FEATURES,
+        metavar="LIST",
+        help="what the robot learns: color,shape (default) or color,shape,size",
     )
     p.add_argument("--strategy", default="proposed", help="question strategy (default proposed)")
     p.add_argument(

@@ -1,69 +1,91 @@
-"""The simulated human as a conversation speaker (`Human` of chat.conversation).
+"""The simulated human as a speaker of the conversation: one class for batch and the demo.
 
-It listens to the robot's lines like any human would, and answers the last
-question it heard with the oracle's reply. Two modes, identical in effect:
+It listens to the robot's lines like any human would and answers the last
+question it heard with the oracle's reply (chat.sim.oracle), which reads the
+question's words against the ground truth, never the engine's target. Its
+settings are the differences between its uses:
 
-- NLU mode (default): it hands over the reply's text only, which the robot
-  parses with the spaCy parser, exactly as a typed reply;
-- structured mode (--structured): it hands over the text together with the
-  meaning the oracle intended, and the robot skips the parser.
+- `structured`: hand over the reply's text together with the parse the oracle
+  intended, so that the robot skips the NLU (batch --structured). Both modes
+  draw the same random numbers from the oracle, so any difference between
+  their runs is a reply the parser read differently from what was meant;
+- `tries`: answer the same question at most this many times, then "/skip"
+  with a notice (the chat's --oracle demo, where nothing else would end a
+  question the robot keeps not understanding); None answers every time, and
+  the conversation's own limit on unusable replies ends the question (batch);
+- `delay`: seconds before each reply, a pace a viewer can follow (the demo).
 
-Both modes draw the same random numbers from the oracle, so any difference
-between their runs is a reply the parser read differently from what the
-oracle meant. When the robot says it did not understand (a hint line), the
-human answers the same question again and the miss is counted (`unusable`).
+It keeps every reply it gave (`replies`) and counts the replies about no
+object at all (`no_match`, a disagreement between core and the oracle).
 """
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
-from curiobot.chat.conversation import Meaning, Reply, RobotLine
-from curiobot.chat.sim.oracle import Oracle, OracleReply
+from curiobot.chat.messages import Reply, RobotLine
+from curiobot.chat.sim.oracle import Oracle, OracleError, OracleReply
+from curiobot.nlu import Parse
 
-#: Robot line kinds that mean "your reply gave me nothing usable, try again".
-RETRY_KINDS = frozenset({"hint", "help"})
+Notice = Callable[[str], None]
 
 
-def meaning_of_reply(reply: OracleReply) -> Meaning:
-    """The meaning the oracle intended, for structured mode."""
+def parse_of(reply: OracleReply) -> Parse:
+    """The parse the oracle intended, for structured mode."""
     labels = reply.labels
     if reply.outcome == "answered" and labels is not None:
-        return Meaning(
-            intent="answer", color=labels.color, shape=labels.shape, object=labels.object
-        )
-    return Meaning(intent=reply.intent)
+        return Parse(intent="answer", features=labels.features, object=labels.object)
+    return Parse(intent=reply.intent)  # type: ignore[arg-type]
 
 
 @dataclass
-class OracleHuman:
+class SimulatedHuman:
     """Answers each question the robot poses with the oracle's reply."""
 
     oracle: Oracle
     structured: bool = False
+    tries: int | None = None
+    delay: float = 0.0
+    notice: Notice | None = None
+    sleep: Callable[[float], None] = time.sleep
     question: str | None = field(default=None, init=False)
     replies: list[OracleReply] = field(default_factory=list, init=False)
-    #: Replies the robot could not use (it answered with a hint).
-    unusable: int = field(default=0, init=False)
     #: Replies about no object at all (the oracle found no match): a core/oracle disagreement.
     no_match: int = field(default=0, init=False)
-    _answered: bool = field(default=False, init=False)
+    _tried: int = field(default=0, init=False)
 
     def observe(self, line: RobotLine) -> None:
         if line.kind == "question":
             self.question = line.text
-            self._answered = False
-        elif line.kind in RETRY_KINDS and self._answered:
-            self.unusable += 1
+            self._tried = 0
 
     def act(self) -> Reply | None:
         if self.question is None:
             return None  # nothing was asked: the human has nothing to say
-        reply = self.oracle.answer(self.question)
+        self._tried += 1
+        if self.delay > 0:
+            self.sleep(self.delay)
+        if self.tries is not None:
+            if self._tried > self.tries:
+                return self._give_up()
+            try:
+                reply = self.oracle.answer(self.question)
+            except OracleError:  # a question outside the grammar it reads
+                return self._give_up()
+        else:
+            reply = self.oracle.answer(self.question)
         self.replies.append(reply)
-        self._answered = True
         if reply.outcome == "no_match":
             self.no_match += 1
         if self.structured:
-            return Reply(reply.text, meaning=meaning_of_reply(reply))
+            return Reply(reply.text, parse=parse_of(reply))
         return Reply(reply.text)
+
+    def _give_up(self) -> Reply:
+        from curiobot.chat.ui import text as ui_text
+
+        if self.notice is not None:
+            self.notice(ui_text.line("oracle_gives_up"))
+        return Reply("/skip")

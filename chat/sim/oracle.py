@@ -11,18 +11,23 @@ The question grammar (docs/architecture.md) is
 
     What is the <label|color|shape> of the <head>[ <item>[ and <item>]...]?
 
-where a head is color adjectives then a noun ("object", a shape name, or an
-object label), possibly with an order word ("the leftmost red object", "the
-second object from the top"), and an item is one of the nine global phrases,
+where a head is adjectives (sizes and colors) then a noun ("object", a shape
+name, or an object label), possibly with an order word ("the leftmost red
+object", "the second object from the top"), and an item is one of the nine global phrases,
 a relation phrase followed by "the <head>" of a landmark ("to the left of",
 "below and to the right of", "closest to"), or "between the <head> and the
 <head>". Its words live in chat/data/oracle.toml, with the reply phrasings.
 
 How the oracle reads a question's context is a panel of person models
-(`chat.readers`). The default is the paper's reading alone, which reproduces
+(`chat.sim.readers`). The default is the paper's reading alone, which reproduces
 the paper's experiments; `panel=DEFAULT_PANEL` reads each question as several
 different people would and answers only when all of them pick the same single
 object ("which one?" otherwise).
+
+The features the human answers about are a setting (`features`: color and
+shape by default, size too for `--features color,shape,size`); the truth of
+each is the scene's: color and shape as drawn, size as `scenes.sizes` finds
+it from the true outlines.
 
 All randomness (noise, don't-know, guesses, phrasing) comes from the rng
 handed in, so a seeded oracle replies identically on every run.
@@ -33,6 +38,7 @@ from __future__ import annotations
 import re
 import string
 import tomllib
+import zlib
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 from functools import cache
@@ -42,11 +48,13 @@ from typing import Any, Literal
 import numpy as np
 
 from curiobot.chat.sim.readers import PaperReader, PersonModel, SceneGeometry
-from curiobot.scenes.model import Scene, SceneObject
+from curiobot.scenes.model import Scene
 from curiobot.scenes.palette import DEFAULT_COLORS, EXTENDED_COLORS
 from curiobot.scenes.shapes import SHAPES
+from curiobot.scenes.sizes import SIZE_NAMES
 
-QuestionType = Literal["object", "color", "shape"]
+#: "object", or a feature the question asks about ("color", "shape", "size").
+QuestionType = str
 Outcome = Literal["answered", "ambiguous", "dont_know", "no_match"]
 
 #: The NLU intent each outcome's reply text is written to carry, so that the
@@ -57,6 +65,9 @@ INTENTS: dict[str, str] = {
     "dont_know": "dont_know",
     "no_match": "none",
 }
+
+#: The features the simulated human can name, in the order noise draws for them.
+_FEATURES: tuple[str, ...] = ("color", "shape", "size")
 
 #: Characters a question's body may hold; anything else (commas, quotes) is
 #: outside the grammar, and is refused rather than read as part of a label.
@@ -78,6 +89,8 @@ class _Grammar:
     joiner: str
     any_object: str
     types: Mapping[str, str]
+    #: Adjective features in the order a head says them ("large red circle").
+    adjectives: tuple[str, ...]
     regions: tuple[tuple[str, ...], ...]
     relations: tuple[tuple[tuple[str, ...], str], ...]
     extremes: Mapping[str, str]
@@ -85,23 +98,24 @@ class _Grammar:
     order_from: tuple[tuple[tuple[str, ...], str], ...]
 
 
+#: Kinds of reply, each with its phrasings in oracle.toml: an answer to each type of
+#: question, then the replies that answer nothing.
+KINDS: tuple[str, ...] = ("object", "color", "shape", "size", "ambiguous", "dont_know", "no_match")
+
+
 @dataclass(frozen=True, slots=True)
 class _Phrasings:
-    object: tuple[str, ...]
-    color: tuple[str, ...]
-    shape: tuple[str, ...]
-    ambiguous: tuple[str, ...]
-    dont_know: tuple[str, ...]
-    no_match: tuple[str, ...]
+    by_kind: Mapping[str, tuple[str, ...]]
 
     def of(self, kind: str) -> tuple[str, ...]:
-        return getattr(self, kind)
+        return self.by_kind[kind]
 
 
 @dataclass(frozen=True, slots=True)
 class _Data:
     colors: frozenset[str]
     shapes: tuple[str, ...]
+    sizes: tuple[str, ...]
     hedges: tuple[str, ...]
     numbers: tuple[str, ...]
     grammar: _Grammar
@@ -112,12 +126,12 @@ class _Data:
 
 
 #: Fields a reply template may use (see oracle.toml).
-TEMPLATE_FIELDS: frozenset[str] = frozenset(
-    {
-        "object", "a_object", "color", "shape", "a_shape", "count",
-        "Object", "A_object", "Color", "Shape", "A_shape", "Count", "Title",
-    }
+_LOWER_FIELDS: tuple[str, ...] = (
+    "object", "a_object", "color", "shape", "a_shape", "size", "count",
 )  # fmt: skip
+TEMPLATE_FIELDS: frozenset[str] = frozenset(
+    {*_LOWER_FIELDS, *(f[:1].upper() + f[1:] for f in _LOWER_FIELDS), "Title"}
+)
 
 
 def _words(phrase: str) -> tuple[str, ...]:
@@ -125,9 +139,8 @@ def _words(phrase: str) -> tuple[str, ...]:
 
 
 def _phrasings(table: Mapping[str, Any], where: str) -> _Phrasings:
-    kinds = ("object", "color", "shape", "ambiguous", "dont_know", "no_match")
     out: dict[str, tuple[str, ...]] = {}
-    for kind in kinds:
+    for kind in KINDS:
         raw = table[kind]
         templates = (raw,) if isinstance(raw, str) else tuple(raw)
         if not templates:
@@ -137,7 +150,7 @@ def _phrasings(table: Mapping[str, Any], where: str) -> _Phrasings:
             if not used <= TEMPLATE_FIELDS:
                 raise ValueError(f"oracle.toml [{where}] {kind}: unknown field in {t!r}")
         out[kind] = templates
-    return _Phrasings(**out)
+    return _Phrasings(out)
 
 
 @cache
@@ -153,6 +166,7 @@ def _data() -> _Data:
         joiner=gram["joiner"],
         any_object=gram["any_object"],
         types=dict(gram["types"]),
+        adjectives=tuple(gram["adjectives"]),
         regions=tuple(_words(p) for p in gram["regions"]),
         # Longest phrase first, so that a phrase that begins another never wins.
         relations=tuple(
@@ -171,6 +185,7 @@ def _data() -> _Data:
         # The scenes module's names are the domain's; the data file adds words.
         colors=frozenset((*EXTENDED_COLORS, *voc["extra_colors"])),
         shapes=tuple(dict.fromkeys((*SHAPES, *voc["extra_shapes"]))),
+        sizes=SIZE_NAMES,
         hedges=tuple(voc["hedges"]),
         numbers=tuple(voc["numbers"]),
         grammar=grammar,
@@ -186,26 +201,29 @@ def _data() -> _Data:
 
 @dataclass(frozen=True, slots=True)
 class Description:
-    """A head as the question wrote it: "the red circle", "the object", "the mug".
+    """A head as the question wrote it: "the large red circle", "the object", "the mug".
 
-    `colors` are the color adjectives, `shape` the shape noun (None for
-    "object"), `label` a non-compositional object label. Truth objects carry
-    only colors and shapes, so a description with a label fits no object.
+    `adjectives` are (feature, label) pairs ("size", "large"), `shape` the
+    shape noun (None for "object"), `label` a non-compositional object label.
+    Truth objects carry only feature labels, so a description with a label
+    fits no object.
     """
 
-    colors: tuple[str, ...] = ()
+    adjectives: tuple[tuple[str, str], ...] = ()
     shape: str | None = None
     label: str | None = None
 
-    def fits(self, obj: SceneObject) -> bool:
-        return self.fits_labels(obj.color, obj.shape)
+    @property
+    def colors(self) -> tuple[str, ...]:
+        return tuple(label for feature, label in self.adjectives if feature == "color")
 
-    def fits_labels(self, color: str, shape: str) -> bool:
+    def fits(self, labels: Mapping[str, str]) -> bool:
+        """Whether an object with these true labels ({"color": "red", ...}) fits."""
         if self.label is not None:
             return False
-        if any(c != color for c in self.colors):
+        if any(labels.get(feature) != label for feature, label in self.adjectives):
             return False
-        return self.shape is None or self.shape == shape
+        return self.shape is None or self.shape == labels.get("shape")
 
 
 @dataclass(frozen=True, slots=True)
@@ -286,17 +304,43 @@ class Reading:
 
 @dataclass(frozen=True, slots=True)
 class Labels:
-    """What the human meant by a reply: only the labels the question asked for."""
+    """What the human meant by a reply: only the labels the question asked for,
+    as (feature, label) pairs in the order the feature list gives them."""
 
-    color: str | None = None
-    shape: str | None = None
+    features: tuple[tuple[str, str], ...] = ()
+
+    @classmethod
+    def of(cls, **labels: str | None) -> Labels:
+        return cls(tuple((f, label) for f, label in labels.items() if label is not None))
+
+    def get(self, feature: str) -> str | None:
+        return dict(self.features).get(feature)
+
+    @property
+    def color(self) -> str | None:
+        return self.get("color")
+
+    @property
+    def shape(self) -> str | None:
+        return self.get("shape")
+
+    @property
+    def said(self) -> str:
+        """The labels as a person says them: adjectives in order, then the shape."""
+        order = _data().grammar.adjectives
+        given = dict(self.features)
+        words = [given[f] for f in order if f in given]
+        words += [label for f, label in self.features if f not in order and f != "shape"]
+        if "shape" in given:
+            words.append(given["shape"])
+        return " ".join(words)
 
     @property
     def object(self) -> str | None:
-        """The compositional object label, when both features were given."""
+        """The compositional object label, when an object answer gave color and shape."""
         if self.color is None or self.shape is None:
             return None
-        return f"{self.color} {self.shape}"
+        return self.said
 
 
 @dataclass(frozen=True, slots=True)
@@ -334,13 +378,16 @@ def _starts(words: Sequence[str], i: int, phrase: Sequence[str]) -> bool:
 
 
 class _Reader:
-    """Parses question text into a `Context`, with a given color/shape vocabulary."""
+    """Parses question text into a `Context`, with a given adjective and shape vocabulary."""
 
-    def __init__(self, colors: Iterable[str], shapes: Iterable[str]) -> None:
+    def __init__(self, adjectives: Mapping[str, Iterable[str]], shapes: Iterable[str]) -> None:
         self.g = _data().grammar
         self.shapes = frozenset(shapes)
-        # Multiword colors ("light blue") are matched longest first.
-        self.colors = sorted({_words(c) for c in colors}, key=lambda w: -len(w))
+        # Multiword adjectives ("light blue") are matched longest first.
+        self.adjectives = sorted(
+            {(_words(word), feature) for feature, words in adjectives.items() for word in words},
+            key=lambda wf: (-len(wf[0]), wf),
+        )
 
     def read(self, question: str) -> tuple[QuestionType, Context]:
         text = " ".join(question.split()).lower()
@@ -449,14 +496,14 @@ class _Reader:
         return (self._describe(words[i:j], question), order), j
 
     def _describe(self, head: Sequence[str], question: str) -> Description:
-        colors: list[str] = []
+        adjectives: list[tuple[str, str]] = []
         k = 0
         while k < len(head):
-            color = next((c for c in self.colors if _starts(head, k, c)), None)
-            if color is None:
+            found = next(((w, f) for w, f in self.adjectives if _starts(head, k, w)), None)
+            if found is None:
                 break
-            colors.append(" ".join(color))
-            k += len(color)
+            adjectives.append((found[1], " ".join(found[0])))
+            k += len(found[0])
         rest = head[k:]
         noun = " ".join(rest)
         if not rest:
@@ -466,13 +513,13 @@ class _Reader:
             # scene") must not pass as an object label that silently fits nothing.
             raise self._error(f"{' '.join(head)!r} is not an object description", question)
         if noun == self.g.any_object:
-            return Description(tuple(colors))
+            return Description(tuple(adjectives))
         if noun in self.shapes:
-            return Description(tuple(colors), shape=noun)
+            return Description(tuple(adjectives), shape=noun)
         if rest[-1] == self.g.any_object or rest[-1] in self.shapes:
-            # "big red circle": the noun is ours, the adjective is not a color.
+            # "shiny red circle": the noun is ours, the adjective is not.
             raise self._error(f"unknown adjective {rest[0]!r} in {' '.join(head)!r}", question)
-        return Description(tuple(colors), label=noun)
+        return Description(tuple(adjectives), label=noun)
 
     @staticmethod
     def _error(reason: str, question: str) -> OracleError:
@@ -508,16 +555,17 @@ def render(template: str, labels: Labels | None = None, count: int = 0) -> str:
     data = _data()
     color = labels.color if labels and labels.color else ""
     shape = labels.shape if labels and labels.shape else ""
-    obj = f"{color} {shape}".strip()
+    obj = labels.said if labels else ""
     fields = {
         "object": obj,
         "a_object": f"{article(obj)} {obj}" if obj else "",
         "color": color,
         "shape": shape,
         "a_shape": f"{article(shape)} {shape}" if shape else "",
+        "size": (labels.get("size") or "") if labels else "",
         "count": data.numbers[count] if 0 <= count < len(data.numbers) else str(count),
     }
-    for name in ("object", "a_object", "color", "shape", "a_shape", "count"):
+    for name in _LOWER_FIELDS:
         fields[_upper_first(name)] = _upper_first(fields[name])
     fields["Title"] = " ".join(w.capitalize() for w in obj.split())
     return template.format_map(fields)
@@ -536,6 +584,8 @@ class Oracle:
     random instead of asking which one). `natural=False` gives the plain
     "<color> <shape>" replies; `palette` is where wrong colors come from
     (scenes.palette's default palette, SPEC's nine object colors, when None).
+    `features` are what an object answer names ("a large red circle" with
+    size), and what noise may change.
     """
 
     def __init__(
@@ -549,6 +599,7 @@ class Oracle:
         natural: bool = True,
         palette: Iterable[str] | None = None,
         panel: Sequence[PersonModel] | None = None,
+        features: Sequence[str] = ("color", "shape"),
     ) -> None:
         for name, p in (("noise", noise), ("dont_know", dont_know)):
             if not 0.0 <= p <= 1.0:
@@ -564,11 +615,22 @@ class Oracle:
         self.palette: tuple[str, ...] = tuple(dict.fromkeys(chosen))
         if self.noise > 0 and len(self.palette) < 2:
             raise OracleError("noise needs a palette of at least two colors")
+        unknown = [f for f in features if f not in _FEATURES]
+        if unknown or not features:
+            raise OracleError(f"the simulated human knows no feature {unknown or features!r}")
+        # In a fixed order, so that noise draws from the rng the same way for any listing.
+        self.features: tuple[str, ...] = tuple(f for f in _FEATURES if f in features)
         self._shapes = tuple(dict.fromkeys((*data.shapes, *(o.shape for o in scene.objects))))
         colors = (*data.colors, *self.palette, *(o.color for o in scene.objects))
-        self._reader = _Reader(colors, self._shapes)
+        self._reader = _Reader({"color": colors, "size": data.sizes}, self._shapes)
+        #: What can be said instead of a true label, under noise.
+        self._others: dict[str, tuple[str, ...]] = {
+            "color": self.palette,
+            "shape": self._shapes,
+            "size": data.sizes,
+        }
 
-        # Regions, relations and sizes from the TRUE scene, computed once.
+        # Regions, relations, sizes and labels from the TRUE scene, computed once.
         self._objects = scene.objects
         self._geometry = SceneGeometry.of(scene)
         self.panel: tuple[PersonModel, ...] = tuple(panel) if panel else (PaperReader(),)
@@ -605,20 +667,20 @@ class Oracle:
         assert target is not None
         if self.dont_know > 0 and self.rng.random() < self.dont_know:
             return self._reply("dont_know", reading, target=target, guessed=guessed)
-        truth = self.scene.object(target)
-        color = truth.color if reading.type in ("object", "color") else None
-        shape = truth.shape if reading.type in ("object", "shape") else None
+        truth = self._geometry.labels[self._geometry.ids.index(target)]
+        asked = self.features if reading.type == "object" else (reading.type,)
+        said: list[tuple[str, str]] = []
         corrupted: list[str] = []
-        if color is not None and self._flip():
-            color = self._other(self.palette, color)
-            corrupted.append("color")
-        if shape is not None and self._flip():
-            shape = self._other(self._shapes, shape)
-            corrupted.append("shape")
+        for feature in asked:
+            label = truth[feature]
+            if self._flip():
+                label = self._other(self._others[feature], label)
+                corrupted.append(feature)
+            said.append((feature, label))
         return self._reply(
             "answered",
             reading,
-            labels=Labels(color, shape),
+            labels=Labels(tuple(said)),
             target=target,
             guessed=guessed,
             corrupted=tuple(corrupted),
@@ -662,11 +724,27 @@ class Oracle:
         )
 
 
+#: The oracle's stream of a run's seed sequence (batch's initial subset is stream 1).
+ORACLE_STREAM = 2
+
+
+def oracle_rng(scene_seed: int, objects: int, strategy: str) -> np.random.Generator:
+    """The simulated human's random numbers for one run: a scene, its size, a strategy.
+
+    The one way the oracle is seeded, in batch mode and in the chat's demo.
+    SeedSequence entropy keeps its stream apart from every other of the run;
+    the strategy's name enters through CRC-32, which, unlike hash(), is the
+    same in every process and Python run.
+    """
+    name = zlib.crc32(strategy.encode("utf-8"))
+    return np.random.default_rng(np.random.SeedSequence([scene_seed, objects, name, ORACLE_STREAM]))
+
+
 def phrasings(natural: bool = True) -> Mapping[str, tuple[str, ...]]:
-    """Every reply template by kind (object, color, shape, ambiguous, dont_know, no_match)."""
+    """Every reply template by kind (KINDS: an answer of each type, ambiguous, dont_know,
+    no_match)."""
     p = _data().natural if natural else _data().plain
-    kinds = ("object", "color", "shape", "ambiguous", "dont_know", "no_match")
-    return {k: p.of(k) for k in kinds}
+    return {k: p.of(k) for k in KINDS}
 
 
 def vocabulary() -> tuple[frozenset[str], tuple[str, ...]]:

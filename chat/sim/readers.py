@@ -2,7 +2,7 @@
 
 People looking at the picture do not share one reading of "to the left of",
 "in the top left corner" or "the leftmost". The simulated human's panel
-(`chat.oracle.Oracle(panel=...)`) reads every question with several of these
+(`chat.sim.oracle.Oracle(panel=...)`) reads every question with several of these
 models and answers only when all of them resolve it to the same single object.
 
 The models are the simulated human's own, written apart from core's readings
@@ -26,14 +26,16 @@ robot perceives.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from itertools import product
+from types import MappingProxyType
 from typing import TYPE_CHECKING, Protocol
 
 import numpy as np
 
 from curiobot.scenes.relations import regions, relations
+from curiobot.scenes.sizes import truth_sizes
 
 if TYPE_CHECKING:
     from curiobot.chat.sim.oracle import Context, Description, LocalItem
@@ -63,13 +65,16 @@ def _axis(relation: str) -> tuple[float, float]:
 
 @dataclass(frozen=True)
 class SceneGeometry:
-    """What a person sees: every object's place, size, color and shape (truth)."""
+    """What a person sees: every object's place, size, color and shape (truth).
+
+    `labels` are each object's true feature labels ({"color": "red", "shape":
+    "circle", "size": "large"}); `radius` its drawn circumradius.
+    """
 
     ids: tuple[int, ...]
     xy: np.ndarray
     radius: np.ndarray
-    colors: tuple[str, ...]
-    shapes: tuple[str, ...]
+    labels: tuple[Mapping[str, str], ...]
     width: int
     height: int
     cells: np.ndarray
@@ -86,8 +91,10 @@ class SceneGeometry:
             ids=tuple(o.id for o in scene.objects),
             xy=xy,
             radius=np.array([o.scale for o in scene.objects], dtype=float),
-            colors=tuple(o.color for o in scene.objects),
-            shapes=tuple(o.shape for o in scene.objects),
+            labels=tuple(
+                MappingProxyType({"color": o.color, "shape": o.shape, "size": size})
+                for o, size in zip(scene.objects, truth_sizes(scene), strict=True)
+            ),
             width=scene.width,
             height=scene.height,
             cells=regions(xy, scene.width, scene.height),
@@ -100,7 +107,7 @@ class SceneGeometry:
 
     def fitting(self, description: Description) -> list[int]:
         """Indices of the objects a description fits."""
-        return [i for i in range(self.m) if description.fits_labels(self.colors[i], self.shapes[i])]
+        return [i for i in range(self.m) if description.fits(self.labels[i])]
 
     def distances(self, i: int) -> np.ndarray:
         d = np.hypot(*(self.xy - self.xy[i]).T)
@@ -155,7 +162,7 @@ def _base(context: Context, geo: SceneGeometry, in_region: Callable[[int, int], 
     return [
         i
         for i in range(geo.m)
-        if context.head.fits_labels(geo.colors[i], geo.shapes[i])
+        if context.head.fits(geo.labels[i])
         and all(in_region(i, g.region) for g in context.global_items)
     ]
 
@@ -286,7 +293,7 @@ class GradedReader:
     order_soft: float = 0.03
 
     def resolve(self, context: Context, geo: SceneGeometry) -> tuple[int, ...]:
-        head = [i for i in range(geo.m) if context.head.fits_labels(geo.colors[i], geo.shapes[i])]
+        head = [i for i in range(geo.m) if context.head.fits(geo.labels[i])]
         best_of: dict[int, float] = {}
         for choice in _landmark_choices(context, geo):
             used = {n for pick in choice for n in pick}

@@ -1,8 +1,9 @@
-"""The chat's humans: a person at the keyboard, a pipe of lines, the simulated human.
+"""The terminal's humans: a person at the keyboard, and a pipe of lines.
 
-All three are `Human`s of the one conversation loop (chat.conversation): they
+Both are `Human`s of the one conversation (chat.conversation): they
 `observe` what the robot says and `act` with a reply, or None when they have
 gone. They print nothing of the robot's: the display observer does that.
+(The simulated human is chat.sim's.)
 
 Replies are cleaned the same way whatever the source (`clean_reply`): escape
 sequences and control characters go, so that what reaches the parser and the
@@ -20,22 +21,19 @@ from __future__ import annotations
 
 import os
 import re
-import time
 from collections.abc import Callable, Iterable
 from pathlib import Path
 from typing import IO, TYPE_CHECKING
 
-from curiobot.chat.conversation import Reply, RobotLine
+from curiobot.chat.messages import Reply, RobotLine
+from curiobot.chat.persistence import state_dir
+from curiobot.nlu import MAX_REPLY_CHARS
 
 if TYPE_CHECKING:
     from prompt_toolkit import PromptSession
     from prompt_toolkit.completion import CompleteEvent, Completion
     from prompt_toolkit.document import Document
 
-    from curiobot.chat.sim.oracle import Oracle
-
-#: Longest reply the robot reads, in characters.
-MAX_REPLY_CHARS = 2000
 #: Bytes read at a time while skipping the rest of an over-long line.
 _CHUNK = 1 << 16
 
@@ -97,20 +95,6 @@ class PipedHuman:
 # --------------------------------------------------------------------------- keyboard
 
 
-def state_dir() -> Path:
-    """Where per-user state (input history) lives.
-
-    $CURIOBOT_STATE_DIR wins (tests point it at a temp dir), then the XDG base
-    directory spec's $XDG_STATE_HOME, then its default ~/.local/state.
-    """
-    explicit = os.environ.get("CURIOBOT_STATE_DIR")
-    if explicit:
-        return Path(explicit)
-    xdg = os.environ.get("XDG_STATE_HOME")
-    base = Path(xdg) if xdg else Path.home() / ".local" / "state"
-    return base / "curiobot"
-
-
 def history_path() -> Path | None:
     """The input history file, or None when no state directory can be made."""
     directory = state_dir()
@@ -129,8 +113,9 @@ class ReplyCompleter:
 
     A completion replaces the word being typed (or, for a label of several
     words, as many of the last words as it continues), so "it's a pi<Tab>"
-    gives "it's a pink". After "/forget " only known labels are offered, as
-    nothing else can be forgotten, and of those only the ones /forget takes.
+    gives "it's a pink". After "/name " a command's own arguments are offered
+    (`arguments`, from the command registry: /forget offers only the labels it
+    takes), and nothing for a command without one.
     """
 
     def __init__(
@@ -138,22 +123,20 @@ class ReplyCompleter:
         commands: Iterable[str],
         known: Callable[[], Iterable[str]],
         vocabulary: Callable[[], Iterable[str]] = tuple,
-        forgettable: Callable[[], Iterable[str]] | None = None,
+        arguments: Callable[[str], Iterable[str]] = lambda name: (),
     ) -> None:
         self._commands = tuple(f"/{c}" for c in commands)
         self._known = known
         self._vocabulary = vocabulary
-        #: What /forget can take (not white and black, not "red circle"); default: known.
-        self._forgettable = forgettable or known
+        self._arguments = arguments
 
     def candidates(self, text: str) -> list[tuple[str, int]]:
         """(completion, how many characters before the cursor it replaces)."""
         if text.startswith("/") and " " not in text:
             return [(c, len(text)) for c in self._commands if c.startswith(text.lower())]
-        if text.lower().startswith("/forget "):
-            return self._labels(text[len("/forget ") :], self._forgettable())
         if text.startswith("/"):
-            return []
+            name, _, argument = text[1:].partition(" ")
+            return self._labels(argument, self._arguments(name.lower()))
         return self._labels(text, [*self._known(), *self._vocabulary()])
 
     @staticmethod
@@ -235,54 +218,3 @@ class KeyboardHuman:
                 _too_long(self._notice, len(cleaned))
                 continue
             return Reply(cleaned)
-
-
-# --------------------------------------------------------------------------- the oracle
-
-
-class OracleHuman:
-    """The --oracle demo: the simulated human answers each question it hears.
-
-    The answer is the oracle's text and goes through the robot's NLU like
-    typed text. The oracle reads the question's words against the ground
-    truth (chat.oracle), never the engine's target. If the robot cannot use
-    an answer (it asks again without a new question), the oracle skips rather
-    than repeat itself forever.
-    """
-
-    def __init__(
-        self,
-        oracle: Oracle,
-        *,
-        delay: float = 0.0,
-        notice: Notice | None = None,
-        sleep: Callable[[float], None] = time.sleep,
-    ) -> None:
-        self._oracle = oracle
-        self._delay = delay
-        self._notice = notice
-        self._sleep = sleep
-        self._question: str | None = None
-        self._tries = 0
-
-    def observe(self, line: RobotLine) -> None:
-        if line.kind == "question":
-            self._question = line.text
-            self._tries = 0
-
-    def act(self) -> Reply | None:
-        if self._question is None:
-            return None
-        self._tries += 1
-        if self._delay > 0:
-            self._sleep(self._delay)  # a pace a viewer can follow
-        if self._tries <= 2:
-            try:
-                return Reply(self._oracle.answer(self._question).text)
-            except ValueError:
-                pass  # OracleError: a question outside the grammar it reads
-        from curiobot.chat.ui import text as ui_text
-
-        if self._notice is not None:
-            self._notice(ui_text.line("oracle_gives_up"))
-        return Reply("/skip")

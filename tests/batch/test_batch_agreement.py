@@ -17,8 +17,6 @@ from curiobot.core.answer import Answer
 from curiobot.core.knowledge import KnowledgeBase
 from curiobot.core.readings.paper import CandidateIndex
 from curiobot.scenes.generator import scene_for_seed
-from curiobot.scenes.perception import match_truth, perceive
-from curiobot.scenes.render import render
 
 #: Candidates checked per knowledge state (sampled, seeded), and states per scene.
 PER_STATE = 300
@@ -27,11 +25,7 @@ STATES = 4
 
 def extended(m: int, seed: int) -> PreparedScene:
     """A scene in the extended palette (purple, cyan, ...), perceived from its pixels."""
-    truth = scene_for_seed(m, seed, palette="extended")
-    perceived = perceive(render(truth))
-    return PreparedScene(
-        SceneTask("random", m, seed), truth, perceived, match_truth(perceived, truth), 0.0
-    )
+    return prepare(SceneTask("random", m, seed), scene_for_seed(m, seed, palette="extended"))
 
 
 def check_scene(prepared: PreparedScene, rng: np.random.Generator) -> tuple[int, list[str]]:

@@ -7,8 +7,9 @@ import numpy as np
 from curiobot.chat.batch.config import BatchConfig, SceneTask
 from curiobot.chat.batch.runner import initial_objects, prepare
 from curiobot.chat.batch.verify import VerifyingEngine
-from curiobot.chat.conversation import Conversation, Meaning, Policy, Reply, Robot
-from curiobot.chat.sim.human import OracleHuman, meaning_of_reply
+from curiobot.chat.conversation import Conversation, Policy, Robot
+from curiobot.chat.messages import Reply
+from curiobot.chat.sim.human import SimulatedHuman, parse_of
 from curiobot.chat.sim.oracle import Oracle
 from curiobot.core import ours
 from curiobot.core.answer import Answer
@@ -16,6 +17,7 @@ from curiobot.core.bound import lower_bound
 from curiobot.core.engine import Engine
 from curiobot.core.knowledge import KnowledgeBase
 from curiobot.core.strategies import get_strategy
+from curiobot.nlu import Parse
 
 
 def test_cover_is_registered_and_in_all() -> None:
@@ -58,7 +60,7 @@ class OneLie:
     """The oracle, except that its first answer names the wrong color."""
 
     def __init__(self, oracle: Oracle) -> None:
-        self.inner = OracleHuman(oracle, structured=True)
+        self.inner = SimulatedHuman(oracle, structured=True)
         self.lied: tuple[int, str] | None = None
 
     def observe(self, line) -> None:  # type: ignore[no-untyped-def]
@@ -70,8 +72,8 @@ class OneLie:
         if self.lied is None and last.outcome == "answered" and last.labels and last.labels.color:
             wrong = "green" if last.labels.color != "green" else "red"
             self.lied = (int(last.target or 0), wrong)
-            m = meaning_of_reply(last)
-            return Reply(wrong, Meaning("answer", color=wrong, shape=m.shape))
+            meant = dict(parse_of(last).features) | {"color": wrong}
+            return Reply(wrong, Parse("answer", features=tuple(meant.items())))
         return reply
 
 
@@ -80,7 +82,7 @@ def test_a_wrong_answer_is_caught_and_relabeled() -> None:
     kb = KnowledgeBase.from_scene(prepared.perceived, known_objects=initial_objects(prepared, 4))
     engine = VerifyingEngine(Engine(kb, "cover", seed=4))
     human = OneLie(Oracle(prepared.truth, np.random.default_rng(1)))
-    summary = Conversation(Robot(engine), human=human, policy=Policy(reask=False)).run()
+    summary = Conversation(Robot(engine), policy=Policy(reask=False)).run(human)
     assert human.lied is not None
     assert summary.complete
     for pid, tid in prepared.to_truth.items():

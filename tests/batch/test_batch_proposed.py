@@ -2,17 +2,22 @@
 
 For every candidate of several knowledge states: beta = prod_i |LF_i| / m * |LS| / m
 of the knowledge the answer would give (Sec. 3.2.1; recomputed by building
-that knowledge base), gamma = 0.5 * exp(-(x - 1) / 2) (Sec. 3.2.2),
-delta = beta * gamma (Sec. 3.2.3). The engine's choice must have the highest
-delta, and the lowest alpha among the candidates that tie with it.
+that knowledge base), gamma = 0.5 * exp(-(x - 1) / 2) (Sec. 3.2.2) with x
+counted by the simulated human from the question's words and the true scene
+(not the engine's own count), delta = beta * gamma (Sec. 3.2.3). The engine's
+choice must have the highest delta, and the lowest alpha among the candidates
+that tie with it.
 """
 
 from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from curiobot.chat.batch.config import SceneTask
 from curiobot.chat.batch.runner import initial_objects, prepare
+from curiobot.chat.sim.oracle import Oracle
 from curiobot.core.answer import Answer
 from curiobot.core.engine import Engine
 from curiobot.core.knowledge import KnowledgeBase
@@ -50,6 +55,7 @@ def test_proposed_follows_the_papers_formulas() -> None:
     prepared = prepare(SceneTask("random", 12, 2))
     kb = KnowledgeBase.from_scene(prepared.perceived, known_objects=initial_objects(prepared, 4))
     engine = Engine(kb, "proposed", seed=2, max_level=2)
+    reader = Oracle(prepared.truth, np.random.default_rng(0))  # the paper's reading of the text
     m = kb.m
     states = 0
     while states < 5:
@@ -60,7 +66,8 @@ def test_proposed_follows_the_papers_formulas() -> None:
             if key not in memo:
                 memo[key] = beta_after(kb, q.target, q.type)
             beta = memo[key] / m ** (kb.n + 1)
-            gamma = 0.5 * math.exp(-(q.matches - 1) / 2) if q.matches >= 1 else 0.0
+            x = reader.read(q.text).x
+            gamma = 0.5 * math.exp(-(x - 1) / 2) if x >= 1 else 0.0
             scored.append((beta * gamma, q.level, q))
         selection = engine.ask()
         if selection is None:

@@ -146,8 +146,18 @@ def test_noise_from_the_command_line(tmp_path: Path) -> None:
     assert main([*argv, "--structured"]) == 0
     doc = json.loads((tmp_path / "results.json").read_text())
     assert doc["settings"]["noise"] == 0.1 and doc["settings"]["verify"] is True
+    config = BatchConfig(strategies=("proposed",), structured=True, noise=0.1, verify=True)
     for run in doc["runs"]:
-        assert isinstance(run["wrong_labels"], int) and run["wrong_labels"] >= 0
+        # The file's count is the objects whose final labels are not the truth.
+        prepared = prepare(SceneTask("random", 12, run["scene_seed"]))
+        kb = play(prepared, "proposed", config).kb
+        wrong = 0
+        for pid, tid in prepared.to_truth.items():
+            t = prepared.truth.object(tid)
+            said = (kb.feature_label(pid, "color"), kb.feature_label(pid, "shape"))
+            if any(g not in (None, true) for g, true in zip(said, (t.color, t.shape), strict=True)):
+                wrong += 1
+        assert run["wrong_labels"] == wrong
         # Confirmation questions are questions posed: the run pays for them.
         assert run["verifications"] > 0
         assert run["questions"] >= run["lower_bound"] + run["verifications"] // 2
@@ -198,7 +208,7 @@ def test_initial_subset_comes_from_the_scene_seed() -> None:
     c = run_batch([SceneTask("random", 12, 6)], config).runs[0]
     assert a.initial == b.initial
     assert len(a.initial.objects) == 3
-    assert a.initial != c.initial or a.curve != c.curve
+    assert a.initial != c.initial
 
 
 @pytest.mark.parametrize(

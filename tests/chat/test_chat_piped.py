@@ -2,7 +2,7 @@
 
 The main test is a whole conversation on a bundled scene with the installed
 `curiobot` as a subprocess: a small driver reads each question line and
-writes the simulated human's reply. The simulated human (chat.oracle) works
+writes the simulated human's reply. The simulated human (chat.sim.oracle) works
 out which object the question means from the question's text and the ground
 truth only, never from the log's `target`, and phrases its answers in varied
 ways, so the robot's NLU is in the loop. Afterwards every label the robot
@@ -19,12 +19,12 @@ import numpy as np
 import pytest
 from chat_driver import QUESTION, PipedChat, chat_env, run_curiobot
 
-from curiobot.chat.session import DEFAULT_KNOWS
 from curiobot.chat.sim.oracle import Oracle
 from curiobot.chat.sim.readers import DEFAULT_PANEL
 from curiobot.core.bound import lower_bound
 from curiobot.core.knowledge import KnowledgeBase
 from curiobot.core.memory import Memory
+from curiobot.scenes.bundled import PAPER_KNOWS as DEFAULT_KNOWS
 from curiobot.scenes.bundled import load_bundled
 from curiobot.scenes.perception import match_truth, perceive
 from curiobot.scenes.render import render

@@ -11,7 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from curiobot.chat.conversation import QuestionRecord, QuietObserver
+from curiobot.chat.conversation import QuietObserver
+from curiobot.chat.messages import QuestionRecord
 from curiobot.chat.session import ChatOptions, SessionContext, build_session
 
 
@@ -115,8 +116,9 @@ def test_options_are_checked(tmp_path: Path) -> None:
 def test_rich_display_draws_bars_and_tables(tmp_path: Path) -> None:
     from rich.console import Console
 
-    from curiobot.chat.conversation import RobotLine
+    from curiobot.chat.messages import RobotLine
     from curiobot.chat.ui.display import Display
+    from curiobot.chat.ui.render import RichDisplay
 
     stdin = io.BufferedReader(io.BytesIO(b""))
     session = build_session(ChatOptions(), stdin=stdin, stdout=io.StringIO(), interactive=False)
@@ -124,13 +126,14 @@ def test_rich_display_draws_bars_and_tables(tmp_path: Path) -> None:
     conversation.last_selection = conversation.engine.ask()
     out = io.StringIO()
     console = Console(file=out, width=120, height=40, color_system="truecolor", force_terminal=True)
-    display = Display(session.display.view, console=console)
+    display = Display(session.display.view, RichDisplay(console))
     display.bind(conversation)
     display.start()
     display.on_line(RobotLine("known", "I already know pink star."))
+    commands = {c.name: c for c in display.commands()}
     for command in ("help", "known", "why", "scene"):
-        assert display.on_command(conversation, command, "")
-    assert not display.on_command(conversation, "skip", "")  # the loop's, not the display's
+        assert commands[command].run(conversation, "") is None  # the question still stands
+    assert "skip" not in commands  # the loop's, not the display's
     raw = out.getvalue()
     text = re.sub(r"\x1b\[[0-9;]*m", "", raw)
     assert text.count("▀") > 2 * 120 * 10  # drawn twice (start and /scene), at full width

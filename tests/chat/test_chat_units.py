@@ -1,5 +1,6 @@
 """Unit tests of the chat's parts that need no engine: input cleaning, the
-piped human, Tab completion, the half-block drawing, atomic saves, the log."""
+piped human, Tab completion, the simulated human's speaker, the half-block
+drawing, atomic saves, the log, the command registry."""
 
 from __future__ import annotations
 
@@ -12,19 +13,24 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from curiobot.chat.conversation import QuestionRecord, RobotLine
+from curiobot.chat.commands import Command, Commands, wordings
 from curiobot.chat.errors import UsageError
-from curiobot.chat.persistence import EventLog, atomic_write_text, check_writable_target
+from curiobot.chat.messages import QuestionRecord, RobotLine
+from curiobot.chat.persistence import (
+    EventLog,
+    atomic_write_text,
+    check_writable_target,
+    state_dir,
+)
+from curiobot.chat.sim.human import SimulatedHuman
 from curiobot.chat.ui import text as ui_text
-from curiobot.chat.ui.display import HALF_BLOCK, SceneDrawing, fit_cells, half_block_rows
+from curiobot.chat.ui.drawing import HALF_BLOCK, SceneDrawing, fit_cells, half_block_rows
 from curiobot.chat.ui.humans import (
     MAX_REPLY_CHARS,
-    OracleHuman,
     PipedHuman,
     ReplyCompleter,
     clean_reply,
     history_path,
-    state_dir,
 )
 
 # --------------------------------------------------------------------------- cleaning input
@@ -96,10 +102,12 @@ def test_piped_human_reads_a_last_line_without_newline() -> None:
 
 
 def _completer() -> ReplyCompleter:
+    known = ["pink", "pink star", "star", "green arrow"]
     return ReplyCompleter(
         ["help", "known", "forget", "quit"],
-        known=lambda: ["pink", "pink star", "star", "green arrow"],
+        known=lambda: known,
         vocabulary=lambda: ["pink", "purple", "pentagon", "star"],
+        arguments=lambda name: known if name == "forget" else (),
     )
 
 
@@ -126,9 +134,10 @@ def test_completion_offers_vocabulary_after_known_labels_without_duplicates() ->
     assert got == ["pink", "pink star", "purple", "pentagon"]
 
 
-def test_forget_completes_known_labels_only() -> None:
+def test_a_command_completes_its_own_arguments_only() -> None:
     got = [label for label, _ in _completer().candidates("/forget p")]
     assert got == ["pink", "pink star"]
+    assert _completer().candidates("/FORGET p") == [("pink", 1), ("pink star", 1)]
     assert _completer().candidates("/help ") == []
     assert _completer().candidates("red ") == []
 
@@ -149,6 +158,7 @@ def test_history_lives_in_the_state_dir(tmp_path: Path, monkeypatch: pytest.Monk
 @dataclass(frozen=True)
 class _FakeReply:
     text: str
+    outcome: str = "answered"
 
 
 class _FakeOracle:
@@ -160,10 +170,10 @@ class _FakeOracle:
         return _FakeReply(f"answer to {question}")
 
 
-def test_oracle_human_answers_the_question_it_heard_and_gives_up_on_repeats() -> None:
+def test_the_demo_human_answers_the_question_it_heard_and_gives_up_on_repeats() -> None:
     oracle = _FakeOracle()
     notices: list[str] = []
-    human = OracleHuman(oracle, notice=notices.append)  # type: ignore[arg-type]
+    human = SimulatedHuman(oracle, tries=2, notice=notices.append)  # type: ignore[arg-type]
     assert human.act() is None  # nothing asked yet
     human.observe(RobotLine("known", "I already know pink star."))
     human.observe(RobotLine("question", "What is the label of the object below the star?"))
@@ -176,6 +186,15 @@ def test_oracle_human_answers_the_question_it_heard_and_gives_up_on_repeats() ->
     human.observe(RobotLine("question", "What is the color of the star?"))
     again = human.act()
     assert again is not None and again.text == "answer to What is the color of the star?"
+
+
+def test_the_batch_human_answers_every_time_it_is_asked() -> None:
+    oracle = _FakeOracle()
+    human = SimulatedHuman(oracle)  # type: ignore[arg-type]
+    human.observe(RobotLine("question", "What is the color of the star?"))
+    texts = [reply.text for reply in (human.act(), human.act(), human.act()) if reply]
+    assert texts == ["answer to What is the color of the star?"] * 3
+    assert len(human.replies) == 3
 
 
 # --------------------------------------------------------------------------- drawing
@@ -282,7 +301,7 @@ def _record(n: int) -> QuestionRecord:
         selection=_Selection(),  # type: ignore[arg-type]
         reask=False,
         reply="red",
-        meaning=None,
+        parse=None,
         outcome="answered",
         knowledge=41.6666,
         asked_at=1000.0 + n,
@@ -321,8 +340,25 @@ def test_event_log_that_cannot_open_is_a_usage_error(tmp_path: Path) -> None:
         EventLog(tmp_path / "missing" / "log.jsonl")
 
 
-def test_ui_text_commands_hide_why_in_study_mode() -> None:
-    names = [c.name for c in ui_text.commands()]
+def _nothing(conversation: object, argument: str) -> None:
+    return None
+
+
+def test_the_registry_lists_commands_in_help_order_and_hides_why_in_study_mode() -> None:
+    names = [w.name for w in wordings()]
     assert names == ["help", "scene", "known", "why", "skip", "undo", "forget", "save", "quit"]
-    assert "why" not in [c.name for c in ui_text.commands(study=True)]
+    # Registered in any order, listed in /help order.
+    registry = Commands(Command(n, _nothing) for n in reversed(names))
+    assert registry.names() == tuple(names)
+    assert "why" not in registry.names(study=True)
+    assert registry.get("why") is not None and registry.get("dance") is None
     assert "{" not in ui_text.line("saved", path="x")
+
+
+def test_the_registry_refuses_a_command_twice_or_without_wording() -> None:
+    registry = Commands([Command("help", _nothing)])
+    with pytest.raises(ValueError, match="two commands"):
+        registry.add(Command("help", _nothing))
+    with pytest.raises(LookupError, match="no wording"):
+        registry.add(Command("dance", _nothing))
+    assert registry.arguments("help", None) == ()  # type: ignore[arg-type]

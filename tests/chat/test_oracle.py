@@ -7,11 +7,9 @@ running the oracle.
 
 from __future__ import annotations
 
-import ast
 import re
 import subprocess
 import sys
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -101,7 +99,7 @@ def test_each_region_names_its_one_object(region: int) -> None:
     reply = o.answer(q)
     assert reply.outcome == "answered"
     assert reply.target == region
-    assert reply.labels == Labels(GRID_COLORS[region], GRID_SHAPES[region])
+    assert reply.labels == Labels.of(color=GRID_COLORS[region], shape=GRID_SHAPES[region])
 
 
 def test_region_boundaries_follow_the_floor_formula() -> None:
@@ -278,16 +276,16 @@ def test_combined_items(question: str, matches: tuple[int, ...]) -> None:
 def test_answers_only_what_is_asked() -> None:
     o = oracle(PLUS, natural=False)
     full = o.answer("What is the label of the object to the left of the red circle?")
-    assert full.labels == Labels("orange", "trapezoid")
+    assert full.labels == Labels.of(color="orange", shape="trapezoid")
     assert full.labels.object == "orange trapezoid"
     assert full.text == "orange trapezoid"
     assert full.intent == "answer"
     color = o.answer("What is the color of the object to the left of the red circle?")
-    assert color.labels == Labels("orange", None)
+    assert color.labels == Labels.of(color="orange")
     assert color.labels.object is None
     assert color.text == "orange"
     shape = o.answer("What is the shape of the object to the left of the red circle?")
-    assert shape.labels == Labels(None, "trapezoid")
+    assert shape.labels == Labels.of(shape="trapezoid")
     assert shape.text == "trapezoid"
     assert full.target == color.target == shape.target == W
 
@@ -321,7 +319,7 @@ def test_dont_know_keeps_the_target_but_gives_no_label() -> None:
     "question",
     [
         "How big is the red circle?",
-        "What is the size of the red circle?",
+        "What is the weight of the red circle?",
         "What is the label of the red circle",  # no question mark
         "What is the label the red circle?",
         "What is the label of the object at the top of the scene?",  # SPEC never says this
@@ -368,20 +366,8 @@ def test_bad_settings_are_refused(options: dict[str, object]) -> None:
 
 
 def test_oracle_never_imports_core() -> None:
-    room = Path(__file__).parents[2] / "chat" / "sim"
-    trees = [ast.parse(source.read_text("utf-8")) for source in sorted(room.glob("*.py"))]
-    assert len(trees) >= 3, "the simulated human's room has its oracle, readers and speaker"
-    imported = [
-        name
-        for tree in trees
-        for node in ast.walk(tree)
-        if isinstance(node, ast.Import | ast.ImportFrom)
-        for name in (
-            [a.name for a in node.names] if isinstance(node, ast.Import) else [node.module or ""]
-        )
-    ]
-    assert imported, "the scan found no imports at all"
-    assert not [n for n in imported if n.startswith(("curiobot.core", "core"))]
+    """Not even indirectly: the layer contract (tests/test_layers.py) checks the imports
+    of chat/sim; this checks what running the oracle loads."""
     code = (
         "import sys, numpy as np\n"
         "from curiobot.chat.sim.oracle import Oracle\n"

@@ -83,9 +83,9 @@ def test_every_template_renders_with_right_articles_and_only_the_meant_labels(
         for template in table[kind]:
             for color in colors:
                 for shape in SHAPES:
-                    labels = Labels(
-                        color if kind in ("object", "color") else None,
-                        shape if kind in ("object", "shape") else None,
+                    labels = Labels.of(
+                        color=color if kind in ("object", "color") else None,
+                        shape=shape if kind in ("object", "shape") else None,
                     )
                     text = render(template, labels)
                     assert text.strip() and "\n" not in text
@@ -139,11 +139,11 @@ def test_article(phrase: str, expected: str) -> None:
 
 
 def test_capitalised_fields() -> None:
-    labels = Labels("orange", "trapezoid")
+    labels = Labels.of(color="orange", shape="trapezoid")
     assert render("{A_object}.", labels) == "An orange trapezoid."
     assert render("{Title}.", labels) == "Orange Trapezoid."
     assert render("{Object}.", labels) == "Orange trapezoid."
-    assert render("It's {a_shape}.", Labels(None, "arrow")) == "It's an arrow."
+    assert render("It's {a_shape}.", Labels.of(shape="arrow")) == "It's an arrow."
 
 
 # --------------------------------------------------------------------------- seeds
@@ -213,7 +213,7 @@ def test_wrong_colors_come_from_the_palette() -> None:
     o = Oracle(SCENE, np.random.default_rng(3), noise=1.0, palette=["orange", "purple"])
     for _ in range(20):
         reply = o.answer("What is the color of the object in the top left corner of the scene?")
-        assert reply.labels == Labels("purple", None)
+        assert reply.labels == Labels.of(color="purple")
 
 
 def test_noise_rate_is_roughly_as_asked() -> None:

@@ -160,11 +160,15 @@ def test_failed_questions_leave_until_knowledge_changes() -> None:
         seen.add(sel.query)
         engine.fail("dont_know")
     assert engine.failed == 6 and engine.outcomes == {"ambiguous": 1, "dont_know": 5}
-    # An answer changes the knowledge: the failed questions may come back.
+    # An answer changes the knowledge: the failed questions come back (those about
+    # objects still unlabeled; the answered one's are gone for good).
     oid = first.query.target
     engine.ask()
     engine.tell(Answer.of(color=truth.colors[oid], shape=truth.shapes[oid]), target=oid)
     assert engine.questions == 7
+    back = engine.ask()
+    assert back.query in seen and back.query.target != oid
+    engine.fail("skipped")
     # An answer that teaches nothing keeps its question out, like a failure.
     sel = engine.ask()
     update = engine.tell(Answer.empty())

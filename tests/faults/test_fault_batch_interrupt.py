@@ -141,18 +141,18 @@ def test_ctrl_c_mid_conversation_stops_the_batch_it_is_not_a_quit(
 ) -> None:
     """--jobs 1 runs in-process: Ctrl-C in a conversation used to count as the human leaving."""
     from curiobot.chat.cli import main
-    from curiobot.chat.sim.human import OracleHuman
+    from curiobot.chat.sim.human import SimulatedHuman
 
-    real_act = OracleHuman.act
+    real_act = SimulatedHuman.act
     calls = {"n": 0}
 
-    def act(self: OracleHuman) -> object:
+    def act(self: SimulatedHuman) -> object:
         calls["n"] += 1
         if calls["n"] == 12:
             raise KeyboardInterrupt  # Ctrl-C while the simulated human "types"
         return real_act(self)
 
-    monkeypatch.setattr(OracleHuman, "act", act)
+    monkeypatch.setattr(SimulatedHuman, "act", act)
     out = tmp_path / "out"
     assert main(_argv(out, 1)) == 130
     err = capsys.readouterr().err

@@ -236,14 +236,30 @@ def test_forget_of_a_two_word_label_and_of_white(
 
 
 def test_tab_completion_after_forget_offers_only_what_can_be_forgotten() -> None:
+    import io
+
+    from curiobot.chat.session import ChatOptions, build_session
     from curiobot.chat.ui.humans import ReplyCompleter
 
+    session = build_session(
+        ChatOptions(knows="pink star"),
+        stdin=io.BufferedReader(io.BytesIO(b"")),
+        stdout=io.StringIO(),
+        interactive=False,
+    )
+    conversation = session.conversation
+    # The registry's /forget: not white and black, not "pink star" (its parts are).
+    offered = conversation.commands.arguments("forget", conversation)
+    assert sorted(offered) == ["pink", "star"]
     known = ["black", "pink", "pink star", "star", "white"]
     completer = ReplyCompleter(
-        ["forget"], known=lambda: known, forgettable=lambda: ["pink", "star"]
+        conversation.commands.names(),
+        known=lambda: known,
+        arguments=lambda name: conversation.commands.arguments(name, conversation),
     )
     assert [c for c, _ in completer.candidates("/forget p")] == ["pink"]
     assert [c for c, _ in completer.candidates("/forget w")] == []
+    assert completer.candidates("/skip p") == []
 
 
 # --------------------------------------------------------------------------- temp folders

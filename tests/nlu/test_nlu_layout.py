@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import ast
 import subprocess
 import sys
 from pathlib import Path
@@ -10,26 +9,7 @@ from pathlib import Path
 import curiobot.nlu
 
 PACKAGE = Path(curiobot.nlu.__file__).parent
-FORBIDDEN = ("curiobot.scenes", "curiobot.core", "curiobot.chat")
-
-
-def imported_modules(path: Path) -> set[str]:
-    tree = ast.parse(path.read_text(encoding="utf-8"))
-    names: set[str] = set()
-    for node in ast.walk(tree):
-        if isinstance(node, ast.Import):
-            names |= {alias.name for alias in node.names}
-        elif isinstance(node, ast.ImportFrom) and node.module:
-            names.add(node.module)
-    return names
-
-
-def test_nlu_imports_no_other_curiobot_folder() -> None:
-    sources = sorted(PACKAGE.glob("*.py"))
-    assert len(sources) >= 5
-    for source in sources:
-        bad = {m for m in imported_modules(source) if m.startswith(FORBIDDEN)}
-        assert not bad, f"{source.name} imports {sorted(bad)}"
+# That nlu imports nothing of ours is the layer contract's (tests/test_layers.py).
 
 
 def test_importing_nlu_does_not_load_spacy() -> None:

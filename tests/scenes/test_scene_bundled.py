@@ -1,4 +1,4 @@
-"""Bundled scenes: files match their object lists, and the paper's Fig. 3 set-ups hold."""
+"""Bundled scenes: canonical files of the right sizes, and the paper's Fig. 3 set-ups hold."""
 
 from __future__ import annotations
 
@@ -7,18 +7,9 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from curiobot.scenes.bundled import (
-    BUNDLED,
-    DEFAULT_SCENE,
-    OBJECTS,
-    PALETTE_OF,
-    build_bundled,
-    bundled_path,
-    load_bundled,
-    write_bundled,
-)
+from curiobot.scenes.bundled import BUNDLED, DEFAULT_SCENE, PALETTE_OF, bundled_path, load_bundled
 from curiobot.scenes.generator import ambiguous_objects, check_layout
-from curiobot.scenes.model import Scene, SceneError
+from curiobot.scenes.model import Scene, SceneError, save_scene
 from curiobot.scenes.palette import palette
 from curiobot.scenes.perception import match_truth, perceive
 from curiobot.scenes.relations import regions, relations
@@ -33,12 +24,13 @@ def test_names_and_default() -> None:
 
 
 @pytest.mark.parametrize("name", BUNDLED)
-def test_files_match_the_object_lists(name: str, tmp_path: Path) -> None:
-    write_bundled(tmp_path)
-    assert bundled_path(name).read_bytes() == (tmp_path / f"{name}.json").read_bytes()
+def test_files_are_canonical_scenes_of_their_size(name: str, tmp_path: Path) -> None:
     scene = load_bundled(name)
-    assert scene == build_bundled(name)
-    assert len(scene.objects) == int(name.removeprefix("scene")) == len(OBJECTS[name])
+    # Written back, a file is itself byte for byte: no hand edit hides in it.
+    save_scene(scene, tmp_path / "again.json")
+    assert bundled_path(name).read_bytes() == (tmp_path / "again.json").read_bytes()
+    assert len(scene.objects) == int(name.removeprefix("scene"))
+    assert [o.id for o in scene.objects] == list(range(len(scene.objects)))
     assert {o.color for o in scene.objects} <= set(palette(PALETTE_OF[name]))
 
 
@@ -102,7 +94,7 @@ def test_scene20_is_like_fig_3b() -> None:
     assert {r for a, r, b in rel if (a, b) == (square, cross)} == {"left of"}
     assert {a for a, r, b in rel if (r, b) == ("above", square)} == {heart}
     pairs = {(o.color, o.shape) for o in scene.objects}
-    assert ("yellow", "cross") in pairs or ("blue", "heart") in pairs
+    assert {("yellow", "cross"), ("blue", "heart")} <= pairs
 
 
 def test_scene30_is_varied() -> None:

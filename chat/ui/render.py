@@ -1,0 +1,264 @@
+"""Renderers: how the views look, rich in a terminal, plain lines in a pipe.
+
+A `Renderer` is everything the display (chat.ui.display) needs from a
+screen: robot lines, notices, the knowledge bar, the opening, the scene
+drawing and the /known, /why and /help views. `RichDisplay` draws with rich
+(truecolor scene, styled lines, progress bar, tables); `PlainDisplay` writes
+SPEC's piped form: each robot utterance on one unwrapped line, no escape
+codes, no drawing and no bars (a "Knowledge: 45%" line stands in), flushed
+line by line, and never through rich, so no style can leak into a pipe.
+
+Labels and file names can come from files, so every line is made
+terminal-safe (chat.sanitize) on its way out. When the reader of the output
+goes away (`| head -3`) a renderer stops writing (`closed`) and says nothing
+more, while the session goes on: replies still coming in are still learned.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import os
+from typing import IO, TYPE_CHECKING, Protocol
+
+from curiobot.chat.sanitize import terminal_safe
+from curiobot.chat.ui import text as ui_text
+
+if TYPE_CHECKING:
+    import numpy as np
+    from rich.console import Console
+
+    from curiobot.chat.messages import RobotLine
+    from curiobot.chat.ui.views import HelpView, KnownView, SceneView, WhyView
+
+
+class Renderer(Protocol):
+    """What a display writes to; see the module docstring."""
+
+    #: Whether this renderer draws pictures itself (else the display points at PNGs).
+    draws: bool
+    #: Set once the output's reader has gone; nothing more is written.
+    closed: bool
+
+    def robot(self, line: RobotLine) -> None: ...
+    def reply(self, text: str) -> None: ...
+    def notice(self, text: str) -> None: ...
+    def progress(self, percent: float, *, opening: bool = False) -> None: ...
+    def opening(self, scene: SceneView) -> None: ...
+    def drawing(self, image: np.ndarray) -> None: ...
+    def known(self, view: KnownView) -> None: ...
+    def why(self, view: WhyView) -> None: ...
+    def help(self, view: HelpView) -> None: ...
+    def end(self) -> None: ...
+
+
+def _silence(stream: object) -> None:
+    """Point a stream's file descriptor at /dev/null: its reader has gone."""
+    with contextlib.suppress(OSError, ValueError, AttributeError):
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, stream.fileno())  # type: ignore[attr-defined]
+        os.close(devnull)
+
+
+class PlainDisplay:
+    """SPEC's piped output: one plain, terminal-safe line per thing said."""
+
+    draws = False
+
+    def __init__(self, stream: IO[str]) -> None:
+        self.stream = stream
+        self.closed = False
+
+    def _write(self, text: str) -> None:
+        if self.closed:
+            return
+        try:
+            self.stream.write(terminal_safe(text) + "\n")
+            self.stream.flush()
+        except BrokenPipeError:
+            self.closed = True
+            _silence(self.stream)
+
+    def robot(self, line: RobotLine) -> None:
+        self._write(line.text)
+
+    def reply(self, text: str) -> None:
+        self._write(f"> {text}")
+
+    def notice(self, text: str) -> None:
+        self._write(text)
+
+    def progress(self, percent: float, *, opening: bool = False) -> None:
+        if not opening:  # the first line already says the knowledge %
+            self._write(ui_text.line("knowledge", percent=f"{percent:.0f}%"))
+
+    def opening(self, scene: SceneView) -> None:
+        if scene.picture_line is not None:
+            self._write(scene.picture_line)
+
+    def drawing(self, image: np.ndarray) -> None:
+        raise NotImplementedError("a pipe draws no pictures")
+
+    def known(self, view: KnownView) -> None:
+        self._write(view.header)
+        for row in view.rows:
+            self._write(
+                ui_text.line(
+                    "known_row",
+                    label=row.label,
+                    kind=row.kind,
+                    count=row.count,
+                    plural="" if row.count == 1 else "s",
+                )
+            )
+
+    def why(self, view: WhyView) -> None:
+        self._write(view.header)
+        for r in view.rows:
+            self._write(
+                ui_text.line(
+                    "why_row", rank=r.rank, question=r.question, beta=r.beta, gamma=r.gamma,
+                    alpha=r.alpha, delta=r.delta, x=r.x,
+                )
+            )  # fmt: skip
+        self._write(view.legend)
+
+    def help(self, view: HelpView) -> None:
+        self._write(view.header)
+        for usage, text in view.entries:
+            self._write(f"{usage}  {text}")
+        self._write(view.footer)
+
+    def end(self) -> None:
+        pass
+
+
+#: How RichDisplay styles each kind of robot line.
+LINE_STYLES: dict[str, str] = {
+    "question": "bold",
+    "reask": "italic",
+    "learned": "green",
+    "conflict": "yellow",
+    "hint": "yellow",
+    "help": "yellow",
+    "info": "",
+    "ack": "",
+    "known": "",
+    "summary": "bold",
+}
+
+
+class RichDisplay:
+    """A terminal: the scene in truecolor half blocks, styled lines, bars and tables."""
+
+    draws = True
+
+    def __init__(self, console: Console) -> None:
+        self.console = console
+        self.closed = False
+
+    def _print(self, *renderables: object, style: str | None = None) -> None:
+        if self.closed:
+            return
+        try:
+            self.console.print(*renderables, style=style, highlight=False)
+        except BrokenPipeError:
+            self.closed = True
+            _silence(self.console.file)
+
+    @staticmethod
+    def _text(text: str, style: str = "") -> object:
+        from rich.text import Text
+
+        # Text, not str: a label is not rich markup.
+        return Text(terminal_safe(text), style=style)
+
+    def robot(self, line: RobotLine) -> None:
+        from rich.text import Text
+
+        if line.kind in ("question", "reask"):
+            self._print()
+        text = Text("robot › ", style="bold cyan")
+        text.append(terminal_safe(line.text), style=LINE_STYLES.get(line.kind, ""))
+        self._print(text)
+
+    def reply(self, text: str) -> None:
+        from rich.text import Text
+
+        shown = Text("human › ", style="bold green")  # the simulated one (--oracle)
+        shown.append(terminal_safe(text))
+        self._print(shown)
+
+    def notice(self, text: str) -> None:
+        self._print(self._text(text, "yellow"))
+
+    def progress(self, percent: float, *, opening: bool = False) -> None:
+        from rich.progress_bar import ProgressBar
+        from rich.table import Table
+        from rich.text import Text
+
+        grid = Table.grid(padding=(0, 1))
+        grid.add_row(
+            Text("Knowledge", style="dim"),
+            ProgressBar(total=100.0, completed=percent, width=40, complete_style="green"),
+            Text(f"{percent:.0f}%", style="bold"),
+        )
+        self._print(grid)
+
+    def opening(self, scene: SceneView) -> None:
+        from rich.rule import Rule
+
+        self._print(Rule(self._text(scene.title, "bold")))
+        self.drawing(scene.image)
+        if scene.picture_line is not None:
+            self._print(self._text(scene.picture_line, "dim"))
+        self._print(self._text(ui_text.line("welcome"), "dim"))
+
+    def drawing(self, image: np.ndarray) -> None:
+        from curiobot.chat.ui.drawing import SceneDrawing
+
+        self._print(SceneDrawing(image))
+
+    def known(self, view: KnownView) -> None:
+        from rich.table import Table
+
+        table = Table(title=view.header, title_justify="left", title_style="bold")
+        table.add_column("label", style="bold")
+        table.add_column("names a")
+        table.add_column("objects here", justify="right")
+        for row in view.rows:
+            table.add_row(self._text(row.label), row.kind, str(row.count))
+        self._print(table)
+
+    def why(self, view: WhyView) -> None:
+        from rich.table import Table
+
+        table = Table(
+            title=view.header,
+            title_justify="left",
+            title_style="bold",
+            caption=view.legend,
+            caption_justify="left",
+        )
+        table.add_column("#", justify="right")
+        table.add_column("question")
+        for column in ("beta", "gamma", "alpha", "delta", "x"):
+            table.add_column(column, justify="right")
+        for r in view.rows:
+            table.add_row(
+                str(r.rank), self._text(r.question), r.beta, r.gamma, r.alpha, r.delta, r.x,
+                style="bold" if r.chosen else None,
+            )  # fmt: skip
+        self._print(table)
+
+    def help(self, view: HelpView) -> None:
+        from rich.table import Table
+
+        table = Table(show_header=False, box=None, padding=(0, 2, 0, 1))
+        for usage, text in view.entries:
+            table.add_row(self._text(usage, "bold"), text)
+        self._print(self._text(view.header, "bold"))
+        self._print(table)
+        self._print(self._text(view.footer, "dim"))
+
+    def end(self) -> None:
+        self._print()
