@@ -42,13 +42,13 @@ existing phrases fit, and rebuilds everything.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from itertools import combinations
+from typing import ClassVar
 
 import numpy as np
 
-from curiobot.core.errors import KnowledgeError
 from curiobot.core.features import OBJECT
 from curiobot.core.knowledge import KnowledgeBase
 from curiobot.core.queries import (
@@ -60,8 +60,8 @@ from curiobot.core.queries import (
     LocalItem,
     OrderItem,
     Query,
-    templates,
 )
+from curiobot.core.readings.base import ReadingIndex
 from curiobot.core.readings.geometry import (
     BETWEEN,
     CLOSEST,
@@ -112,12 +112,16 @@ class _Row:
     lenient: int
 
 
-class HumanIndex:
+class HumanIndex(ReadingIndex):
     """Every clear candidate (context, type) of a knowledge base under the human reading.
 
     It offers the candidate index's interface that the engine uses (`sync`,
     `candidate_rows`, the per-row columns, `query`, `mark_failed`).
     """
+
+    COLUMNS: ClassVar[Mapping[str, int]] = {
+        "targets": 0, "kinds": 1, "x": 2, "levels": 3, "gammas": 4,
+    }  # fmt: skip
 
     def __init__(
         self,
@@ -127,13 +131,8 @@ class HumanIndex:
         use_global: bool = True,
         thresholds: Thresholds = DEFAULT_THRESHOLDS,
     ) -> None:
-        if not isinstance(max_level, int) or not 1 <= max_level <= MAX_LEVEL:
-            raise KnowledgeError(f"max_level must be 1, 2 or 3, got {max_level!r}")
-        self.kb = kb
-        self.max_level = max_level
-        self.use_global = use_global
+        super().__init__(kb, max_level=max_level, use_global=use_global)
         self.th = thresholds
-        self.m, self.n = kb.m, kb.n
         self._xy = np.asarray(kb.xy, dtype=float).reshape(-1, 2)
         self._width, self._height = kb.scene.width, kb.scene.height
         areas = np.array([o.area for o in kb.scene.objects], dtype=float)
@@ -142,12 +141,6 @@ class HumanIndex:
         self._cell = strict
         self._cell_bits = [_bits(row) for row in lenient]
         self._all = (1 << self.m) - 1
-        self._noun_slots = frozenset([i for i, f in enumerate(kb.features) if f.is_noun] + [self.n])
-        self._on = {
-            code
-            for code, k in enumerate(KINDS)
-            if k.level <= max_level and (use_global or not k.glob)
-        }
         # Geometry does not depend on knowledge: computed once, kept across rebuilds.
         # Landmark -> the targets its items can point at, and the reverse.
         self._points_at: dict[int, set[int]] = {}
@@ -172,13 +165,6 @@ class HumanIndex:
         if given is not None:
             parts.append((self.n, given))
         return tuple(parts)
-
-    def _label_state(self) -> tuple[tuple[tuple[str | None, ...], ...], tuple]:
-        kb = self.kb
-        return (
-            tuple(kb.instance_labels(i) for i in range(self.n)),
-            tuple(sorted(kb.object_label_items())),
-        )
 
     def _fit(self, parts: Iterable[Part]) -> int:
         """Objects that fit a description (every part's label), as a bitset."""
@@ -270,10 +256,6 @@ class HumanIndex:
         names = [f.name for f in self.kb.features] + [OBJECT]
         return tuple((names[slot], label) for slot, label in parts)
 
-    def _phrasable(self, parts: tuple[Part, ...]) -> bool:
-        # A description is adjectives then ONE noun (a shape or an object label).
-        return sum(slot in self._noun_slots for slot, _ in parts) <= 1
-
     # --- building and updating ---------------------------------------------------
 
     def _full_build(self) -> None:
@@ -304,7 +286,7 @@ class HumanIndex:
         if self._version == self.kb.version:
             return False
         state = self._label_state()
-        changed = self._changed_objects(state)
+        changed = self._gained_labels(state, self._state)
         if changed is None:
             self._full_build()
             return True
@@ -326,32 +308,6 @@ class HumanIndex:
         self._barred.clear()
         self._cols = None
         return True
-
-    def _changed_objects(self, state: tuple) -> list[int] | None:
-        """Objects whose labels changed, or None when a label was removed or reused."""
-        old_labels, old_objects = self._state
-        new_labels, new_objects = state
-        kb = self.kb
-        changed = np.zeros(self.m, dtype=bool)
-        for i in range(self.n):
-            used = {lab for lab in old_labels[i] if lab is not None}
-            for k, (old, new) in enumerate(zip(old_labels[i], new_labels[i], strict=True)):
-                if old == new:
-                    continue
-                if old is not None or new in used:
-                    return None  # existing phrases would fit other objects now
-                changed[kb.instances[i] == k] = True
-        old_map, new_map = dict(old_objects), dict(new_objects)
-        if any(new_map.get(c) != lab for c, lab in old_map.items()):
-            return None
-        used_objects = set(old_map.values())
-        for combo, label in new_map.items():
-            if combo in old_map:
-                continue
-            if label in used_objects:
-                return None
-            changed[kb.combo_members(combo)] = True
-        return [int(j) for j in np.flatnonzero(changed)]
 
     # --- one target's clear contexts ----------------------------------------------
 
@@ -424,11 +380,7 @@ class HumanIndex:
                         if k == 2 and locs[0].landmarks & locs[1].landmarks:
                             continue  # one landmark named twice
                         code = _KIND_CODE.get((n_self, reg is not None, k, False))
-                        if (
-                            code is None
-                            or code not in self._on
-                            or (n_self + k == 0 and reg is None)
-                        ):
+                        if code is None or not self._on[code] or (n_self + k == 0 and reg is None):
                             continue
                         atoms = head.atoms.union(*(li.atoms for li in locs))
                         if reg is not None:
@@ -477,7 +429,7 @@ class HumanIndex:
             head_atoms = frozenset(("self", slot) for slot, _ in sub)
             for scoped in (False, True) if cell >= 0 else (False,):
                 code = _KIND_CODE.get((n_self, scoped, 0, True))
-                if code is None or code not in self._on:
+                if code is None or not self._on[code]:
                     continue
                 ranks = self._ranks(sub, cell if scoped else -1)
                 for direction in ORDER_DIRECTIONS:
@@ -549,34 +501,6 @@ class HumanIndex:
             self._cols = (targets, kinds, ones, levels, np.full(len(targets), _GAMMA_ONE))
         return self._cols
 
-    @property
-    def targets(self) -> np.ndarray:
-        return self._columns()[0]
-
-    @property
-    def kinds(self) -> np.ndarray:
-        return self._columns()[1]
-
-    @property
-    def x(self) -> np.ndarray:
-        return self._columns()[2]
-
-    @property
-    def levels(self) -> np.ndarray:
-        return self._columns()[3]
-
-    @property
-    def gammas(self) -> np.ndarray:
-        return self._columns()[4]
-
-    def _type_valid(self) -> np.ndarray:
-        """(m, n + 1): object questions for US, feature questions for unlabeled features."""
-        kb = self.kb
-        valid = np.empty((self.m, self.n + 1), dtype=bool)
-        valid[:, 0] = ~kb.ls_mask()
-        valid[:, 1:] = ~kb.labeled_mask().T
-        return valid
-
     def candidate_rows(self, target: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(context rows, type codes) of every candidate; type 0 is object, i + 1 feature i."""
         self.sync()
@@ -595,9 +519,6 @@ class HumanIndex:
         self._columns()
         self._barred.add(self._row_list[row].lenient)
 
-    def type_name(self, type_code: int) -> str:
-        return OBJECT if type_code == 0 else self.kb.features[type_code - 1].name
-
     def context(self, row: int) -> Context:
         self._columns()
         return self._row_list[row].context
@@ -606,18 +527,7 @@ class HumanIndex:
         """The frozen Query of one candidate."""
         self._columns()
         entry = self._row_list[row]
-        kind = KINDS[entry.kind]
-        qtype = self.type_name(type_code)
-        text = templates().question(self.kb.features, kind.name, qtype, entry.context)
-        return Query(
-            type=qtype,
-            target=self.kb.ids[int(self.targets[row])],
-            context=entry.context,
-            level=kind.level,
-            matches=1,
-            text=text,
-            kind=kind.name,
-        )
+        return self._query(row, type_code, entry.context, entry.kind, 1)
 
     def indescribable(self) -> tuple[int, ...]:
         """Ids of the unlabeled objects that no clear question names (bars aside)."""

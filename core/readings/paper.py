@@ -32,16 +32,18 @@ renaming labels leaves the candidate structure unchanged.
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from itertools import combinations
+from typing import ClassVar
 
 import numpy as np
 from scipy import sparse
 
-from curiobot.core.errors import KnowledgeError
 from curiobot.core.features import OBJECT
 from curiobot.core.knowledge import KnowledgeBase
 from curiobot.core.measures import gamma
-from curiobot.core.queries import KINDS, MAX_LEVEL, Context, LocalItem, Query, templates
+from curiobot.core.queries import KINDS, MAX_LEVEL, Context, LocalItem, Query
+from curiobot.core.readings.base import LabelState, ReadingIndex
 from curiobot.scenes.relations import RELATIONS
 
 _REL_CODE = {name: code for code, name in enumerate(RELATIONS)}
@@ -72,23 +74,19 @@ class _Rebuild(Exception):
     """Raised inside an update when only a rebuild keeps the index exact."""
 
 
-class CandidateIndex:
+class CandidateIndex(ReadingIndex):
     """All candidate (context, type) pairs of a knowledge base, with their x."""
+
+    COLUMNS: ClassVar[Mapping[str, int]] = {
+        "targets": 0, "kinds": 5, "x": 6, "levels": 7, "gammas": 8,
+    }  # fmt: skip
 
     def __init__(
         self, kb: KnowledgeBase, *, max_level: int = MAX_LEVEL, use_global: bool = True
     ) -> None:
-        if not isinstance(max_level, int) or not 1 <= max_level <= MAX_LEVEL:
-            raise KnowledgeError(f"max_level must be 1, 2 or 3, got {max_level!r}")
-        self.kb = kb
-        self.max_level = max_level
-        self.use_global = use_global
-        m, n = kb.m, kb.n
-        self.m, self.n = m, n
+        super().__init__(kb, max_level=max_level, use_global=use_global)
+        m = kb.m
         self.words = max(1, (m + 63) // 64)
-        self._on = np.array(
-            [k.level <= max_level and (use_global or not k.glob) for k in KINDS], dtype=bool
-        )
         self._regions = np.asarray(kb.regions, dtype=np.int64)
         # Neighbours: for target t, (relation code, neighbour) with "t REL nb".
         self._nbrs: list[list[tuple[int, int]]] = [[] for _ in range(m)]
@@ -109,7 +107,6 @@ class CandidateIndex:
             )
             for r in range(len(RELATIONS))
         ]
-        self._noun_slots = frozenset([i for i, f in enumerate(kb.features) if f.is_noun] + [n])
         self._full_build()
 
     # --- item and description tables ----------------------------------------
@@ -213,10 +210,6 @@ class CandidateIndex:
             parts.append((self.n, self._code(self.n, given)))
         return parts
 
-    def _phrasable(self, parts: tuple[tuple[int, int], ...]) -> bool:
-        # A description is adjectives then ONE noun (a shape or an object label).
-        return sum(slot in self._noun_slots for slot, _ in parts) <= 1
-
     def _describe(self, j: int) -> list[int]:
         """Recompute object j's heads (1 and 2 self items) and neighbour descriptions.
 
@@ -243,13 +236,6 @@ class CandidateIndex:
         return [d for d in every if d not in old]
 
     # --- building and updating -------------------------------------------------
-
-    def _label_state(self) -> tuple[tuple[tuple[str | None, ...], ...], dict[tuple[int, ...], str]]:
-        kb = self.kb
-        return (
-            tuple(kb.instance_labels(i) for i in range(self.n)),
-            dict(kb.object_label_items()),
-        )
 
     def _full_build(self) -> None:
         self._reset()
@@ -278,31 +264,12 @@ class CandidateIndex:
         self._maybe_compact()
         return True
 
-    def _changed_objects(self, state: tuple) -> list[int]:
+    def _changed_objects(self, state: LabelState) -> list[int]:
         """Objects that gained labels since the last sync; _Rebuild if any mask must change."""
-        old_labels, old_objects = self._state
-        new_labels, new_objects = state
-        kb = self.kb
-        changed = np.zeros(self.m, dtype=bool)
-        for i in range(self.n):
-            used = {lab for lab in old_labels[i] if lab is not None}
-            for k, (old, new) in enumerate(zip(old_labels[i], new_labels[i], strict=True)):
-                if old == new:
-                    continue
-                if old is not None or new in used:
-                    raise _Rebuild  # a label removed or reused: existing items change
-                changed[kb.instances[i] == k] = True
-        for combo, label in old_objects.items():
-            if new_objects.get(combo) != label:
-                raise _Rebuild
-        used_objects = set(old_objects.values())
-        for combo, label in new_objects.items():
-            if combo in old_objects:
-                continue
-            if label in used_objects:
-                raise _Rebuild
-            changed[kb.combo_members(combo)] = True
-        return [int(j) for j in np.flatnonzero(changed)]
+        changed = self._gained_labels(state, self._state)
+        if changed is None:
+            raise _Rebuild  # a label removed or reused: existing items change
+        return changed
 
     def _update(self, changed: list[int], *, full: bool) -> None:
         """Refresh the descriptions of `changed` objects and append the new contexts.
@@ -545,14 +512,6 @@ class CandidateIndex:
                 self._failed = grown
         return self._cols
 
-    def _type_valid(self) -> np.ndarray:
-        """(m, n + 1): object questions for US, feature questions for unlabeled features."""
-        kb = self.kb
-        valid = np.empty((self.m, self.n + 1), dtype=bool)
-        valid[:, 0] = ~kb.ls_mask()
-        valid[:, 1:] = ~kb.labeled_mask().T
-        return valid
-
     def _maybe_compact(self) -> None:
         """Drop contexts of targets that can never be asked about again (over half of them)."""
         total = int(self._rows_of.sum())
@@ -569,27 +528,6 @@ class CandidateIndex:
         self._rows_of[dead] = 0
 
     # --- reading candidates ----------------------------------------------------
-
-    @property
-    def targets(self) -> np.ndarray:
-        return self._columns()[0]
-
-    @property
-    def x(self) -> np.ndarray:
-        return self._columns()[6]
-
-    @property
-    def kinds(self) -> np.ndarray:
-        return self._columns()[5]
-
-    @property
-    def levels(self) -> np.ndarray:
-        return self._columns()[7]
-
-    @property
-    def gammas(self) -> np.ndarray:
-        """gamma of every context's x, computed once when the context was made."""
-        return self._columns()[8]
 
     def candidate_rows(self, target: int | None = None) -> tuple[np.ndarray, np.ndarray]:
         """(context rows, type codes) of every candidate; type 0 is object, i + 1 feature i."""
@@ -613,9 +551,6 @@ class CandidateIndex:
         named = np.zeros(self.m, dtype=bool)
         named[cols[0][cols[6] == 1]] = True
         return tuple(self.kb.ids[j] for j in np.flatnonzero(~ls & ~named))
-
-    def type_name(self, type_code: int) -> str:
-        return OBJECT if type_code == 0 else self.kb.features[type_code - 1].name
 
     def _parts(self, desc: int) -> tuple[tuple[str, str], ...]:
         key = self._desc_keys[desc]
@@ -643,19 +578,8 @@ class CandidateIndex:
     def query(self, row: int, type_code: int) -> Query:
         """The frozen Query of one candidate."""
         cols = self._columns()
-        kind = KINDS[int(cols[5][row])]
-        context = self.context(row)
-        qtype = self.type_name(type_code)
-        text = templates().question(self.kb.features, kind.name, qtype, context)
-        return Query(
-            type=qtype,
-            target=self.kb.ids[int(cols[0][row])],
-            context=context,
-            level=kind.level,
-            matches=int(cols[6][row]),
-            text=text,
-            kind=kind.name,
-        )
+        kind, matches = int(cols[5][row]), int(cols[6][row])
+        return self._query(row, type_code, self.context(row), kind, matches)
 
 
 def _local_order(item: LocalItem) -> tuple:
