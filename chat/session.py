@@ -15,7 +15,6 @@ that cannot be opened, an unknown strategy. Each is a one-line error.
 
 from __future__ import annotations
 
-import argparse
 import math
 import tempfile
 import threading
@@ -99,31 +98,6 @@ class ChatOptions:
             features_named(self.features)
         except KnowledgeError as exc:
             raise UsageError(f"--features: {exc}") from None
-
-    @classmethod
-    def from_args(cls, args: argparse.Namespace) -> ChatOptions:
-        def path(value: str | None) -> Path | None:
-            return None if value is None else Path(value).expanduser()
-
-        return cls(
-            scene=args.scene,
-            image=path(args.image),
-            objects=args.objects,
-            seed=args.seed,
-            knows=args.knows,
-            strategy=args.strategy,
-            features=args.features,
-            semantics=args.semantics,
-            kb=path(args.kb),
-            log=path(args.log),
-            oracle=args.oracle,
-            study=args.study,
-            point=args.point,
-            png=path(args.png),
-            max_level=args.max_level,
-            reask=not args.no_reask,
-            pace=args.pace,
-        )
 
 
 @dataclass(frozen=True, slots=True)

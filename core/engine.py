@@ -196,19 +196,8 @@ class Engine:
         chosen = choose(scores, cand.alpha, cand.seed)
         picks = top_indices(scores, cand.alpha, chosen, self._top)
         ranking = tuple(self._scored(cand, scores, rows, types, i) for i in picks)
-        best = ranking[0]
-        selection = Selection(
-            query=best.query,
-            beta=best.beta,
-            beta_exact=best.beta_exact,
-            gamma=best.gamma,
-            alpha=best.alpha,
-            delta=best.delta,
-            x=best.x,
-            score=best.score,
-            strategy=self._strategy_name,
-            candidates=len(cand),
-            ranking=ranking,
+        selection = Selection.of(
+            ranking[0], strategy=self._strategy_name, candidates=len(cand), ranking=ranking
         )
         self._questions += 1
         self._pending = _Pending(selection, int(rows[chosen]), int(types[chosen]))

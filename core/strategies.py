@@ -18,7 +18,7 @@ from __future__ import annotations
 import hashlib
 import math
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from functools import cached_property
 from importlib.metadata import entry_points
 
@@ -195,20 +195,20 @@ class Scored:
 
 
 @dataclass(frozen=True, slots=True)
-class Selection:
-    """The chosen question, its measures, and the top of the ranking ("why this question?")."""
+class Selection(Scored):
+    """The chosen question (a ranked candidate: its measures), the strategy that chose it,
+    how many candidates there were, and the top of the ranking ("why this question?")."""
 
-    query: Query
-    beta: float
-    beta_exact: int
-    gamma: float
-    alpha: int
-    delta: float
-    x: int
-    score: float
     strategy: str
     candidates: int
     ranking: tuple[Scored, ...]
+
+    @classmethod
+    def of(
+        cls, best: Scored, *, strategy: str, candidates: int, ranking: tuple[Scored, ...]
+    ) -> Selection:
+        measures = {f.name: getattr(best, f.name) for f in fields(Scored)}
+        return cls(**measures, strategy=strategy, candidates=candidates, ranking=ranking)
 
 
 def check_scores(scores: object, size: int, name: str) -> np.ndarray:

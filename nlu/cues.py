@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 
-from curiobot.nlu.lexicon import LexiconError, read_data
+from curiobot.nlu.lexicon import LexiconError, read_data, table
 
 #: Roles whose phrases decide the intent of a reply, in the data file's order.
 INTENT_ROLES: tuple[str, ...] = (
@@ -104,10 +104,7 @@ def _list(table: Mapping[str, object], key: str, where: str) -> tuple[str, ...]:
 
 
 def _section(data: Mapping[str, object], key: str) -> Mapping[str, object]:
-    value = data.get(key, {})
-    if not isinstance(value, dict):
-        raise LexiconError(f"cues: [{key}] must be a table")
-    return value
+    return table(data, key, "cues")
 
 
 def build_cues(data: Mapping[str, object]) -> CueBook:

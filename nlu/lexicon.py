@@ -106,10 +106,11 @@ def _strings(value: object, where: str) -> list[str]:
     return list(value)
 
 
-def _table(data: Mapping[str, object], key: str) -> Mapping[str, object]:
+def table(data: Mapping[str, object], key: str, source: str = "lexicon") -> Mapping[str, object]:
+    """The table `key` of a data file's document (empty when absent); one line if it is none."""
     value = data.get(key, {})
     if not isinstance(value, dict):
-        raise LexiconError(f"lexicon: [{key}] must be a table")
+        raise LexiconError(f"{source}: [{key}] must be a table")
     return value
 
 
@@ -127,7 +128,7 @@ def build_lexicon(data: Mapping[str, object]) -> Lexicon:
             raise LexiconError(f"lexicon: {key!r} names both {old.label!r} and {label!r}")
         terms[key] = Term(key, kind, label)
 
-    colors_table = _table(data, "colors")
+    colors_table = table(data, "colors")
     color_forms: dict[str, list[str]] = {}
     for label, variants in colors_table.items():
         canon = normalize_phrase(label)
@@ -136,7 +137,7 @@ def build_lexicon(data: Mapping[str, object]) -> Lexicon:
         for form in forms:
             add(form, "color", canon)
 
-    shades = _table(data, "shades")
+    shades = table(data, "shades")
     shade_bases: dict[str, str] = {}
     prefixes = shades.get("prefixes", {})
     if not isinstance(prefixes, dict):
@@ -153,11 +154,11 @@ def build_lexicon(data: Mapping[str, object]) -> Lexicon:
                 for base_form in color_forms[base]:
                     add(f"{word} {base_form}", "color", label)
 
-    intensifiers = _table(data, "intensifiers")
+    intensifiers = table(data, "intensifiers")
     for word in _strings(intensifiers.get("words", []), "intensifiers.words"):
         add(word, "intensifier", "")
 
-    for label, variants in _table(data, "shapes").items():
+    for label, variants in table(data, "shapes").items():
         canon = normalize_phrase(label)
         for form in [canon, *map(normalize_phrase, _strings(variants, f"shapes.{label}"))]:
             add(form, "shape", canon)
@@ -165,7 +166,7 @@ def build_lexicon(data: Mapping[str, object]) -> Lexicon:
             add(many, "shape", canon)
             plurals[many] = form
 
-    for many, one in _table(data, "plurals").items():
+    for many, one in table(data, "plurals").items():
         if not isinstance(one, str):
             raise LexiconError(f"lexicon: plurals.{many} must be a string")
         term = terms.get(normalize_phrase(one))
@@ -175,17 +176,17 @@ def build_lexicon(data: Mapping[str, object]) -> Lexicon:
         plurals[normalize_phrase(many)] = normalize_phrase(one)
 
     extra: dict[str, frozenset[str]] = {}
-    for feature, table in _table(data, "features").items():
-        if feature in RESERVED_KINDS or not feature.isalpha() or not isinstance(table, dict):
+    for feature, labels in table(data, "features").items():
+        if feature in RESERVED_KINDS or not feature.isalpha() or not isinstance(labels, dict):
             raise LexiconError(f"lexicon: [features.{feature}] must be a table of a new feature")
-        for label, variants in table.items():
+        for label, variants in labels.items():
             canon = normalize_phrase(label)
             for form in [canon, *map(normalize_phrase, _strings(variants, f"{feature}.{label}"))]:
                 add(form, feature, canon)
-        extra[feature] = frozenset(normalize_phrase(label) for label in table)
+        extra[feature] = frozenset(normalize_phrase(label) for label in labels)
 
     choices: dict[str, tuple[str, ...]] = {}
-    for name, candidates in _table(data, "choices").items():
+    for name, candidates in table(data, "choices").items():
         canon = normalize_phrase(name)
         shapes_named = tuple(sorted(map(normalize_phrase, _strings(candidates, f"choices.{name}"))))
         for shape in shapes_named:

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import json
 import math
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -192,10 +192,7 @@ def _truth_from_json(width: int, height: int, objects: list[Any], seed: Any) -> 
     from curiobot.scenes.shapes import SHAPES  # deferred: shapes pulls in geometry
 
     parsed = []
-    for i, o in enumerate(objects):
-        where = f"object {i}"
-        if not isinstance(o, Mapping):
-            raise SceneError(f"{where} is not a JSON object")
+    for where, o in _object_docs(objects):
         shape = _field(o, "shape", str, where)
         if shape not in SHAPES:
             raise SceneError(f"{where} has unknown shape {shape!r}")
@@ -207,9 +204,7 @@ def _truth_from_json(width: int, height: int, objects: list[Any], seed: Any) -> 
             raise SceneError(f"{where} has a non-positive scale {scale}")
         parsed.append(
             SceneObject(
-                id=_field(o, "id", int, where),
-                x=_number(o, "x", where),
-                y=_number(o, "y", where),
+                **_place(o, where),
                 color=color,
                 shape=shape,
                 scale=scale,
@@ -227,10 +222,7 @@ def _truth_from_json(width: int, height: int, objects: list[Any], seed: Any) -> 
 
 def _perceived_from_json(width: int, height: int, objects: list[Any]) -> PerceivedScene:
     parsed = []
-    for i, o in enumerate(objects):
-        where = f"object {i}"
-        if not isinstance(o, Mapping):
-            raise SceneError(f"{where} is not a JSON object")
+    for where, o in _object_docs(objects):
         cv = _field(o, "color_value", list, where)
         sd = _field(o, "shape_descriptor", list, where)
         if len(cv) != 3 or not all(_is_number(v) for v in cv):
@@ -239,9 +231,7 @@ def _perceived_from_json(width: int, height: int, objects: list[Any]) -> Perceiv
             raise SceneError(f"{where} needs a non-empty shape_descriptor of numbers")
         parsed.append(
             PerceivedObject(
-                id=_field(o, "id", int, where),
-                x=_number(o, "x", where),
-                y=_number(o, "y", where),
+                **_place(o, where),
                 color_value=(float(cv[0]), float(cv[1]), float(cv[2])),
                 shape_descriptor=tuple(float(v) for v in sd),
                 color_instance=_field(o, "color_instance", int, where),
@@ -250,6 +240,24 @@ def _perceived_from_json(width: int, height: int, objects: list[Any]) -> Perceiv
             )
         )
     return PerceivedScene(width, height, tuple(parsed))
+
+
+def _object_docs(objects: list[Any]) -> Iterator[tuple[str, Mapping[str, Any]]]:
+    """("object i", its document) for every object of a scene file, each a JSON object."""
+    for i, o in enumerate(objects):
+        where = f"object {i}"
+        if not isinstance(o, Mapping):
+            raise SceneError(f"{where} is not a JSON object")
+        yield where, o
+
+
+def _place(o: Mapping[str, Any], where: str) -> dict[str, Any]:
+    """An object's id and centroid, the fields both kinds of scene object share."""
+    return {
+        "id": _field(o, "id", int, where),
+        "x": _number(o, "x", where),
+        "y": _number(o, "y", where),
+    }
 
 
 def _is_number(v: Any) -> bool:

@@ -10,43 +10,17 @@ your own class). For many scenes at once, use `chat.batch.runner.run_batch`
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 
 from curiobot.chat.batch.config import BatchConfig, SceneTask
-from curiobot.chat.batch.results import RunResult
 from curiobot.chat.batch.runner import Played, PreparedScene, play, prepare
 from curiobot.chat.conversation import Human
-from curiobot.chat.messages import QuestionRecord, Summary
-from curiobot.core.knowledge import KnowledgeBase
 from curiobot.core.strategies import Strategy
 from curiobot.scenes.model import Scene
 
-
-@dataclass(frozen=True, slots=True)
-class Simulation:
-    """What one simulated conversation gave: the batch figures and everything behind them."""
-
-    result: RunResult
-    summary: Summary
-    kb: KnowledgeBase
-    records: tuple[QuestionRecord, ...]
-    human: Human
-
-    @property
-    def questions(self) -> int:
-        return self.result.questions
-
-    @property
-    def lower_bound(self) -> int:
-        return self.result.lower_bound
-
-    @property
-    def wrong_labels(self) -> int:
-        return self.result.wrong_labels
-
-    @property
-    def complete(self) -> bool:
-        return self.result.complete
+#: What one simulated conversation gave: the batch figures (`questions`,
+#: `lower_bound`, `wrong_labels`, `complete`, the whole `result`) and everything
+#: behind them (`summary`, `kb`, `records`, `human`).
+Simulation = Played
 
 
 def prepare_scene(truth: Scene, seed: int = 0) -> PreparedScene:
@@ -97,5 +71,4 @@ def simulate(
         verify=verify,
         features=features,
     )
-    played: Played = play(prepare_scene(truth, seed), strategy, config, human=human)
-    return Simulation(played.result, played.summary, played.kb, played.records, played.human)
+    return play(prepare_scene(truth, seed), strategy, config, human=human)

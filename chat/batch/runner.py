@@ -171,6 +171,16 @@ class SceneOutcome:
     run_seconds: Mapping[str, float]
 
 
+class _OfResult:
+    """A figure of a run, read from its result (`played.questions` is `played.result.questions`)."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, played: Played, owner: type | None = None) -> Any:
+        return getattr(played.result, self.name)
+
+
 @dataclass(frozen=True, slots=True)
 class Played:
     """One finished conversation: its result, and the final knowledge (for tests and tools)."""
@@ -180,6 +190,11 @@ class Played:
     human: Human
     records: tuple[QuestionRecord, ...]
     summary: Summary
+
+    questions = _OfResult()
+    lower_bound = _OfResult()
+    wrong_labels = _OfResult()
+    complete = _OfResult()
 
 
 def run_one(

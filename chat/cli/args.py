@@ -3,6 +3,18 @@
 from __future__ import annotations
 
 import argparse
+from dataclasses import fields
+from typing import Any, TypeVar
+
+T = TypeVar("T")
+
+
+def options_of(cls: type[T], args: argparse.Namespace, **given: Any) -> T:
+    """A frozen options dataclass (ChatOptions, BatchConfig) from the parsed arguments
+    of the same names; `given` sets the fields whose argument is spelled otherwise."""
+    names = [f.name for f in fields(cls)]  # type: ignore[arg-type]
+    taken = {n: getattr(args, n) for n in names if n not in given and hasattr(args, n)}
+    return cls(**taken, **given)
 
 
 def _whole(text: str, expected: str, negative: str) -> int:

@@ -31,6 +31,7 @@ from typing import TYPE_CHECKING
 
 from curiobot.chat.cli.args import count as _count
 from curiobot.chat.cli.args import features as _features
+from curiobot.chat.cli.args import options_of
 from curiobot.chat.errors import UsageError
 
 if TYPE_CHECKING:
@@ -177,20 +178,9 @@ def config_from(args: argparse.Namespace):  # -> BatchConfig
         verify = args.noise > 0 or args.guess_ambiguous
     else:
         verify = args.verify == "on"
-    return BatchConfig(
-        strategies=strategies_from(args.strategies),
-        initial=initial,
-        knows=knows,
-        structured=args.structured,
-        noise=args.noise,
-        dont_know=args.dont_know,
-        guess_ambiguous=args.guess_ambiguous,
-        reask=args.reask,
-        max_level=args.max_level,
-        verify=verify,
-        semantics=args.semantics,
-        panel=args.panel,
-        features=args.features,
+    strategies = strategies_from(args.strategies)
+    return options_of(
+        BatchConfig, args, strategies=strategies, initial=initial, knows=knows, verify=verify
     )
 
 

@@ -16,12 +16,13 @@ import sys
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from curiobot.chat.cli.args import features, seed
+from curiobot.chat.cli.args import features, options_of, seed
 from curiobot.chat.session import DEFAULT_FEATURES, ObserverFactory
 from curiobot.scenes.bundled import DEFAULT_SCENE, PAPER_KNOWS
 
 if TYPE_CHECKING:
     from curiobot.chat.safeio import FileUse
+    from curiobot.chat.session import ChatOptions
 
 
 def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) -> None:
@@ -120,12 +121,23 @@ def extra_outputs(args: argparse.Namespace) -> list[FileUse]:
     return uses
 
 
+def options_from(args: argparse.Namespace) -> ChatOptions:
+    """The session's options from the command line (paths expanded, --no-reask turned)."""
+    from curiobot.chat.session import ChatOptions
+
+    def path(value: str | None) -> Path | None:
+        return None if value is None else Path(value).expanduser()
+
+    paths = {name: path(getattr(args, name)) for name in ("image", "kb", "log", "png")}
+    return options_of(ChatOptions, args, **paths, reask=not args.no_reask)
+
+
 def run(args: argparse.Namespace) -> int:
     from curiobot.chat import interrupts
     from curiobot.chat.sanitize import one_line
-    from curiobot.chat.session import ChatOptions, build_session
+    from curiobot.chat.session import build_session
 
-    options = ChatOptions.from_args(args)
+    options = options_from(args)
     # SIGTERM ends the session like Ctrl-C: cleanly, knowledge saved, then exit 143.
     interrupts.handle_sigterm()
     interactive = sys.stdin.isatty() and sys.stdout.isatty()

@@ -26,7 +26,7 @@ robot perceives.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterator, Mapping, Sequence
 from dataclasses import dataclass, field
 from itertools import product
 from types import MappingProxyType
@@ -167,6 +167,17 @@ def _base(context: Context, geo: SceneGeometry, in_region: Callable[[int, int], 
     ]
 
 
+def _exact_pools(
+    context: Context, geo: SceneGeometry
+) -> Iterator[tuple[tuple[tuple[int, ...], ...], list[int]]]:
+    """For every way of picking the landmarks, the objects that fit the head and the exact
+    cells of the global items, landmarks left out."""
+    base = _base(context, geo, lambda i, r: int(geo.cells[i]) == r)
+    for choice in _landmark_choices(context, geo):
+        used = {n for pick in choice for n in pick}
+        yield choice, [i for i in base if i not in used]
+
+
 def _rank(
     pool: Sequence[int], geo: SceneGeometry, direction: str, rank: int, outline: bool = False
 ) -> list[int]:
@@ -190,11 +201,8 @@ class PaperReader:
     between_band: float = 0.3
 
     def resolve(self, context: Context, geo: SceneGeometry) -> tuple[int, ...]:
-        base = _base(context, geo, lambda i, r: int(geo.cells[i]) == r)
         out: set[int] = set()
-        for choice in _landmark_choices(context, geo):
-            used = {n for pick in choice for n in pick}
-            pool = [i for i in base if i not in used]
+        for choice, pool in _exact_pools(context, geo):
             closest: list[tuple[int, ...]] = []
             for item, pick in zip(context.local_items, choice, strict=True):
                 if item.relation == CLOSEST:
@@ -233,11 +241,8 @@ class NearestReader:
     between_band: float = 0.35
 
     def resolve(self, context: Context, geo: SceneGeometry) -> tuple[int, ...]:
-        base = _base(context, geo, lambda i, r: int(geo.cells[i]) == r)
         out: set[int] = set()
-        for choice in _landmark_choices(context, geo):
-            used = {n for pick in choice for n in pick}
-            pool = [i for i in base if i not in used]
+        for choice, pool in _exact_pools(context, geo):
             cost = dict.fromkeys(pool, 0.0)
             superlative = False
             for item, pick in zip(context.local_items, choice, strict=True):

@@ -27,6 +27,17 @@ from curiobot.core.queries import KINDS, MAX_LEVEL, Context, Query, templates
 LabelState = tuple[tuple[tuple[str | None, ...], ...], dict[tuple[int, ...], str]]
 
 
+class _Column:
+    """A per-row column of an index by name (one entry per context row), read from its
+    `_columns()` at the position its class's COLUMNS gives."""
+
+    def __set_name__(self, owner: type, name: str) -> None:
+        self.name = name
+
+    def __get__(self, index: ReadingIndex, owner: type | None = None) -> np.ndarray:
+        return index._columns()[index.COLUMNS[self.name]]
+
+
 class ReadingIndex:
     """The part of a candidate index that does not depend on the reading."""
 
@@ -49,31 +60,13 @@ class ReadingIndex:
     def _columns(self) -> tuple[np.ndarray, ...]:
         raise NotImplementedError
 
-    def _column(self, name: str) -> np.ndarray:
-        return self._columns()[self.COLUMNS[name]]
-
-    # --- the columns the engine reads, one entry per context row -----------------
-
-    @property
-    def targets(self) -> np.ndarray:
-        return self._column("targets")
-
-    @property
-    def x(self) -> np.ndarray:
-        return self._column("x")
-
-    @property
-    def levels(self) -> np.ndarray:
-        return self._column("levels")
-
-    @property
-    def gammas(self) -> np.ndarray:
-        """gamma of every context's x, computed once when the context was made."""
-        return self._column("gammas")
-
-    @property
-    def kinds(self) -> np.ndarray:
-        return self._column("kinds")
+    # The columns the engine reads: each context row's target index, its x, level,
+    # gamma (computed once, when the context was made) and kind code.
+    targets = _Column()
+    x = _Column()
+    levels = _Column()
+    gammas = _Column()
+    kinds = _Column()
 
     # --- knowledge ----------------------------------------------------------------
 

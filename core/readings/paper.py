@@ -307,26 +307,13 @@ class CandidateIndex(ReadingIndex):
         l_n: list[bool] = []
         for g, t in enumerate(targets):
             h1, h2, _ = self._obj_descs[t]
-            for old, new, tt, ii, nn in (
-                (self._h1[t], [self._desc_head[d] for d in h1], h1_t, h1_i, h1_n),
-                (self._h2[t], [self._desc_head[d] for d in h2], h2_t, h2_i, h2_n),
+            for old, new, lists in (
+                (self._h1[t], [self._desc_head[d] for d in h1], (h1_t, h1_i, h1_n)),
+                (self._h2[t], [self._desc_head[d] for d in h2], (h2_t, h2_i, h2_n)),
             ):
                 old_set = set(old)
-                fresh = [it for it in new if it not in old_set]
-                tt.extend([g] * (len(old) + len(fresh)))
-                ii.extend(old)
-                ii.extend(fresh)
-                nn.extend([False] * len(old))
-                nn.extend([True] * len(fresh))
-                old.extend(fresh)
-            loc = self._loc[t]
-            add = fresh_loc.get(t, ())
-            l_t.extend([g] * (len(loc) + len(add)))
-            l_i.extend(loc)
-            l_i.extend(add)
-            l_n.extend([False] * len(loc))
-            l_n.extend([True] * len(add))
-            loc.extend(add)
+                _grow(lists, g, old, [it for it in new if it not in old_set])
+            _grow((l_t, l_i, l_n), g, self._loc[t], fresh_loc.get(t, []))
         self._emit_all(targets, (h1_t, h1_i, h1_n), (h2_t, h2_i, h2_n), (l_t, l_i, l_n), full)
 
     def _emit_all(
@@ -580,6 +567,20 @@ class CandidateIndex(ReadingIndex):
         cols = self._columns()
         kind, matches = int(cols[5][row]), int(cols[6][row])
         return self._query(row, type_code, self.context(row), kind, matches)
+
+
+def _grow(
+    lists: tuple[list[int], list[int], list[bool]], g: int, old: list[int], fresh: list[int]
+) -> None:
+    """Append a target's items to the (group, item, new) lists, old ones first; the
+    fresh ones join the target's own list."""
+    groups, items, new = lists
+    groups.extend([g] * (len(old) + len(fresh)))
+    items.extend(old)
+    items.extend(fresh)
+    new.extend([False] * len(old))
+    new.extend([True] * len(fresh))
+    old.extend(fresh)
 
 
 def _local_order(item: LocalItem) -> tuple:
