@@ -25,26 +25,32 @@ CURVE_DECIMALS = 4
 
 @dataclass(frozen=True, slots=True)
 class InitialKnowledge:
-    """The labels the robot knows at the start, white and black left out (SPEC section 3)."""
+    """The labels known at the start, white and black left out (SPEC section 3).
+
+    `colors`, `shapes` and `objects` are SPEC's; `others` holds the labels of
+    further features ("sizes"), which results.json lists only when there are
+    such features.
+    """
 
     colors: tuple[str, ...]
     shapes: tuple[str, ...]
     objects: tuple[str, ...]
+    others: tuple[tuple[str, tuple[str, ...]], ...] = ()
 
     @classmethod
     def from_summary(cls, summary: Mapping[str, Iterable[str]]) -> InitialKnowledge:
+        own = ("colors", "shapes", "objects")
         return cls(
             colors=tuple(summary.get("colors", ())),
             shapes=tuple(summary.get("shapes", ())),
             objects=tuple(summary.get("objects", ())),
+            others=tuple((k, tuple(v)) for k, v in summary.items() if k not in own),
         )
 
     def to_json(self) -> dict[str, list[str]]:
-        return {
-            "colors": list(self.colors),
-            "shapes": list(self.shapes),
-            "objects": list(self.objects),
-        }
+        doc = {"colors": list(self.colors), "shapes": list(self.shapes)}
+        doc |= {key: list(labels) for key, labels in self.others}
+        return doc | {"objects": list(self.objects)}
 
 
 @dataclass(frozen=True, slots=True)

@@ -143,3 +143,20 @@ def test_rich_display_draws_bars_and_tables(tmp_path: Path) -> None:
     assert "beta" in text and "gamma" in text and "delta" in text  # /why table
     assert "/forget LABEL" in text  # /help
     assert (session.display.view.known_png).exists()
+
+
+def test_features_add_size_to_what_the_chat_learns(tmp_path: Path) -> None:
+    sizes = Path(__file__).resolve().parents[1] / "transcripts" / "sizes.json"
+    knows = "red circle, blue square, blue octagon, green hexagon, yellow star"
+    lines, summary, records = _run(
+        ["small", "it's big"], tmp_path, scene=str(sizes), features=("color", "shape", "size"),
+        knows=knows,
+    )  # fmt: skip
+    assert "What is the size of the object in the top left corner of the scene?" in lines
+    assert "Learned: large red circle. That also labels 2 other objects." in lines
+    assert summary.complete  # type: ignore[attr-defined]
+    assert [r.parse.label("size") for r in records if r.parse] == ["small", "large"]
+    from curiobot.chat.errors import UsageError
+
+    with pytest.raises(UsageError, match="--features: unknown feature 'weight'"):
+        ChatOptions(features=("color", "weight"))
