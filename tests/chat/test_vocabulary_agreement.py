@@ -10,11 +10,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from curiobot.chat.sim.oracle import INTENTS, Oracle
+from curiobot.chat.sim.oracle import INTENTS, Labels, Oracle, phrasings, render
 from curiobot.nlu import load_parser
 from curiobot.scenes.generator import scene_for_seed
 from curiobot.scenes.palette import EXTENDED_COLORS
 from curiobot.scenes.shapes import SHAPES
+from curiobot.scenes.sizes import SIZE_NAMES
 
 
 @pytest.mark.parametrize("color", sorted(EXTENDED_COLORS))
@@ -27,6 +28,21 @@ def test_palette_colors_parse_to_themselves(color: str) -> None:
 def test_shape_names_parse_to_themselves(shape: str) -> None:
     parse = load_parser().parse(f"a {shape}", expect="shape")
     assert parse.shape == shape
+
+
+def test_size_names_are_the_lexicons_size_labels() -> None:
+    parser = load_parser()
+    assert parser.lexicon.extra["size"] == frozenset(SIZE_NAMES)
+    for size in SIZE_NAMES:
+        assert parser.parse(f"it's {size}", expect="size").label("size") == size
+
+
+def test_every_size_reply_of_the_oracle_parses_to_its_size() -> None:
+    parser = load_parser()
+    for template in phrasings()["size"]:
+        for size in SIZE_NAMES:
+            text = render(template, Labels.of(size=size))
+            assert parser.parse(text, expect="size").label("size") == size, text
 
 
 def test_oracle_replies_parse_to_what_the_oracle_meant() -> None:
