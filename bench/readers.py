@@ -2,7 +2,7 @@
 
 Runs the human reading on generated scenes (proposed and cover, the panel
 oracle answering, structured replies), and reads every question it asked with
-a stress panel of 32 person models (chat/readers.py) with parameters of their
+a stress panel of 32 person models (chat/sim/readers.py) with parameters of their
 own. It prints, per size and strategy, the runs completed and questions per
 lower bound, then how many asked questions some reader of the stress panel
 would take to mean another object (or no single object), with examples.
@@ -29,8 +29,8 @@ import numpy as np
 import curiobot.core.readings as readings
 from curiobot.chat.batch.config import BatchConfig, SceneTask
 from curiobot.chat.batch.runner import play, prepare
-from curiobot.chat.oracle import Oracle
-from curiobot.chat.readers import GradedReader, NearestReader, PaperReader, PersonModel
+from curiobot.chat.sim.oracle import Oracle
+from curiobot.chat.sim.readers import GradedReader, NearestReader, PaperReader, PersonModel
 from curiobot.core.readings.geometry import DEFAULT_THRESHOLDS
 from curiobot.core.readings.human import HumanIndex
 

@@ -33,19 +33,21 @@ from __future__ import annotations
 import contextlib
 import json
 import os
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
 
 from curiobot.chat import safeio
-from curiobot.chat.conversation import QuestionRecord, QuietObserver
+from curiobot.chat.commands import Command
+from curiobot.chat.conversation import QuietObserver
 from curiobot.chat.errors import UsageError
 
 if TYPE_CHECKING:
     from filelock import BaseFileLock
 
-    from curiobot.chat.conversation import Conversation, Summary
+    from curiobot.chat.conversation import Conversation
+    from curiobot.chat.messages import QuestionRecord, Summary
     from curiobot.core.memory import Memory
     from curiobot.scenes.model import PerceivedScene
 
@@ -109,14 +111,15 @@ def read_knowledge_file(path: Path) -> Memory | None:
 def check_fits(memory: Memory, path: Path, perceived: PerceivedScene) -> None:
     """Refuse a knowledge file whose vectors could never be compared with this scene's values."""
     from curiobot.core.errors import KnowledgeError
-    from curiobot.core.features import DEFAULT_FEATURES
+    from curiobot.core.features import FEATURES
 
     if not perceived.objects:
         return
     from curiobot.scenes.perception import SHAPE_DESCRIPTOR_LENGTHS
 
-    first = perceived.objects[0]
-    dims: dict[str, tuple[int, ...]] = {f.name: (len(f.value(first)),) for f in DEFAULT_FEATURES}
+    dims: dict[str, tuple[int, ...]] = {
+        name: (len(f.values(perceived)[0]),) for name, f in FEATURES.items()
+    }
     # Perception still compares the shorter descriptors of earlier versions.
     dims["shape"] = tuple(sorted({*dims["shape"], *SHAPE_DESCRIPTOR_LENGTHS}))
     try:
@@ -279,10 +282,22 @@ class KnowledgeFile:
             self._lock = None
 
 
+def state_dir() -> Path:
+    """Where per-user state (input history, recovery copies) lives.
+
+    $CURIOBOT_STATE_DIR wins (tests point it at a temp dir), then the XDG base
+    directory spec's $XDG_STATE_HOME, then its default ~/.local/state.
+    """
+    explicit = os.environ.get("CURIOBOT_STATE_DIR")
+    if explicit:
+        return Path(explicit)
+    xdg = os.environ.get("XDG_STATE_HOME")
+    base = Path(xdg) if xdg else Path.home() / ".local" / "state"
+    return base / "curiobot"
+
+
 def recovery_path(kb: Path, session_id: str) -> Path:
     """Where knowledge that could not be saved to `kb` is kept instead (the state folder)."""
-    from curiobot.chat.humans import state_dir
-
     return state_dir() / "unsaved" / f"{Path(kb).stem}-{session_id}.json"
 
 
@@ -329,28 +344,29 @@ class KnowledgeSaver(QuietObserver):
         if self.file is not None and (self.unsaved or not self.path.exists()):  # type: ignore[union-attr]
             self._save_kb(conversation, announce=False)
 
-    def on_command(self, conversation: Conversation, name: str, argument: str) -> bool:
-        if name != "save":
-            return False
-        from curiobot.chat import ui_text
+    def commands(self) -> Sequence[Command]:
+        return (Command("save", self._save),)
+
+    def _save(self, conversation: Conversation, argument: str) -> None:
+        """/save [FILE]: to the --kb file, or to another knowledge file."""
+        from curiobot.chat.ui import text as ui_text
 
         if not argument:
             if self.file is None:
                 conversation.say("info", ui_text.line("save_usage"))
             else:
                 self._save_kb(conversation, announce=True)
-            return True
+            return
         target = self._save_target(conversation, argument)
         if target is None:
-            return True
+            return
         if self.file is not None and safeio.same_file(target, self.file.path):
             self._save_kb(conversation, announce=True)
-            return True
+            return
         self._save_other(conversation, target)
-        return True
 
     def _save_target(self, conversation: Conversation, argument: str) -> Path | None:
-        from curiobot.chat import ui_text
+        from curiobot.chat.ui import text as ui_text
 
         if self.confine is None:
             return Path(argument).expanduser()
@@ -362,7 +378,7 @@ class KnowledgeSaver(QuietObserver):
         return None
 
     def _save_other(self, conversation: Conversation, target: Path) -> None:
-        from curiobot.chat import ui_text
+        from curiobot.chat.ui import text as ui_text
 
         try:
             existing = _read_bytes(target)
@@ -381,7 +397,7 @@ class KnowledgeSaver(QuietObserver):
         conversation.say("save", ui_text.line("saved", path=target))
 
     def _save_kb(self, conversation: Conversation, *, announce: bool) -> None:
-        from curiobot.chat import ui_text
+        from curiobot.chat.ui import text as ui_text
 
         assert self.file is not None
         memory = conversation.engine.kb.memory()
@@ -476,7 +492,7 @@ class EventLog(QuietObserver):
         self._drain()
 
     def _drain(self) -> None:
-        from curiobot.chat import ui_text
+        from curiobot.chat.ui import text as ui_text
 
         assert self._file is not None
         while self._pending:

@@ -171,8 +171,18 @@ CANONICAL_SCALE = 28.0
 
 
 def perceive_file(path: str | Path) -> PerceivedScene:
-    """Read an image file and perceive it (SceneError if it is not a readable image).
+    """Read an image file and perceive it (SceneError if it is not a readable image)."""
+    image = read_image(path)
+    try:
+        return perceive(image)
+    except SceneError as exc:
+        raise SceneError(f"{path}: {exc}") from None
 
+
+def read_image(path: str | Path) -> np.ndarray:
+    """An image file as the 8-bit BGR picture perception sees (transparent pixels over white).
+
+    SceneError names the file: missing, not an image, or of a kind perception refuses.
     The file must be a regular file of at most MAX_IMAGE_BYTES whose header
     gives at most MAX_IMAGE_PIXELS pixels: a compressed "bomb" is refused before
     it is decoded.
@@ -184,7 +194,7 @@ def perceive_file(path: str | Path) -> PerceivedScene:
     if image is None:
         raise SceneError(f"{p} is not an image OpenCV can read")
     try:
-        return perceive(image)
+        return _as_bgr(image)
     except SceneError as exc:
         raise SceneError(f"{p}: {exc}") from None
 

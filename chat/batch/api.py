@@ -10,57 +10,22 @@ your own class). For many scenes at once, use `chat.batch.runner.run_batch`
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
 
 from curiobot.chat.batch.config import BatchConfig, SceneTask
-from curiobot.chat.batch.results import RunResult
-from curiobot.chat.batch.runner import Played, PreparedScene, play
-from curiobot.chat.conversation import Human, QuestionRecord, Summary
-from curiobot.core.knowledge import KnowledgeBase
+from curiobot.chat.batch.runner import Played, PreparedScene, play, prepare
+from curiobot.chat.conversation import Human
 from curiobot.core.strategies import Strategy
 from curiobot.scenes.model import Scene
 
-
-@dataclass(frozen=True, slots=True)
-class Simulation:
-    """What one simulated conversation gave: the batch figures and everything behind them."""
-
-    result: RunResult
-    summary: Summary
-    kb: KnowledgeBase
-    records: tuple[QuestionRecord, ...]
-    human: Human
-
-    @property
-    def questions(self) -> int:
-        return self.result.questions
-
-    @property
-    def lower_bound(self) -> int:
-        return self.result.lower_bound
-
-    @property
-    def wrong_labels(self) -> int:
-        return self.result.wrong_labels
-
-    @property
-    def complete(self) -> bool:
-        return self.result.complete
+#: What one simulated conversation gave: the batch figures (`questions`,
+#: `lower_bound`, `wrong_labels`, `complete`, the whole `result`) and everything
+#: behind them (`summary`, `kb`, `records`, `human`).
+Simulation = Played
 
 
 def prepare_scene(truth: Scene, seed: int = 0) -> PreparedScene:
     """Render a truth scene and perceive it, as batch mode does."""
-    import time
-
-    from curiobot.scenes.perception import match_truth, perceive
-    from curiobot.scenes.render import render
-
-    started = time.perf_counter()
-    perceived = perceive(render(truth))
-    task = SceneTask("custom", len(truth.objects), seed)
-    return PreparedScene(
-        task, truth, perceived, match_truth(perceived, truth), time.perf_counter() - started
-    )
+    return prepare(SceneTask("custom", len(truth.objects), seed), truth)
 
 
 def simulate(
@@ -78,6 +43,7 @@ def simulate(
     reask: bool = False,
     verify: bool | None = None,
     max_level: int = 3,
+    features: tuple[str, ...] = ("color", "shape"),
 ) -> Simulation:
     """One conversation about `truth` until the robot knows every label (or gives up).
 
@@ -87,6 +53,7 @@ def simulate(
     star, ...") or else `initial` objects of the scene drawn from `seed`
     (the scene's own seed when it has one). `verify` (default: on when noise
     or guessing is on) confirms every learned label by a second answer.
+    `features` are what the robot learns: ("color", "shape", "size") adds size.
     """
     if seed is None:
         seed = truth.seed if truth.seed is not None else 0
@@ -102,6 +69,6 @@ def simulate(
         reask=reask,
         max_level=max_level,
         verify=verify,
+        features=features,
     )
-    played: Played = play(prepare_scene(truth, seed), strategy, config, human=human)
-    return Simulation(played.result, played.summary, played.kb, played.records, played.human)
+    return play(prepare_scene(truth, seed), strategy, config, human=human)
