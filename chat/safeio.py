@@ -19,7 +19,6 @@ import contextlib
 import glob
 import os
 import shutil
-import stat
 import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -27,6 +26,7 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from curiobot.chat.errors import UsageError
+from curiobot.scenes.files import FileRefused, read_bounded
 
 if TYPE_CHECKING:
     from filelock import BaseFileLock
@@ -40,59 +40,26 @@ def reason(exc: OSError) -> str:
     return exc.strerror or str(exc) or type(exc).__name__
 
 
-def _kind(mode: int) -> str:
-    if stat.S_ISDIR(mode):
-        return "a directory"
-    if stat.S_ISFIFO(mode):
-        return "a FIFO (named pipe)"
-    if stat.S_ISCHR(mode):
-        return "a character device"
-    if stat.S_ISBLK(mode):
-        return "a block device"
-    if stat.S_ISSOCK(mode):
-        return "a socket"
-    return "not a regular file"
-
-
 def read_regular(path: Path, what: str, max_bytes: int) -> bytes:
-    """The bytes of a regular file of at most `max_bytes`.
+    """The bytes of a regular file of at most `max_bytes` (see scenes.files).
 
     FileNotFoundError passes through (a missing file may be fine to the
-    caller); anything else that is wrong is a one-line UsageError. The file is
-    opened with O_NONBLOCK, so that even a FIFO swapped in after a check cannot
-    block, and its type is checked on the open descriptor.
+    caller); anything else that is wrong is a one-line UsageError.
     """
-    path = Path(path)
-    flags = os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_CLOEXEC", 0)
     try:
-        fd = os.open(path, flags)
+        return read_bounded(path, max_bytes)
     except FileNotFoundError:
         raise
-    except IsADirectoryError:
-        raise UsageError(f"{what} {path} is a directory, not a file") from None
+    except FileRefused as exc:
+        raise UsageError(_refusal(what, Path(path), exc, max_bytes)) from None
     except OSError as exc:
         raise UsageError(f"cannot read {what} {path}: {reason(exc)}") from None
-    try:
-        info = os.fstat(fd)
-        if not stat.S_ISREG(info.st_mode):
-            raise UsageError(f"{what} {path} is {_kind(info.st_mode)}, not a regular file")
-        if info.st_size > max_bytes:
-            raise UsageError(f"{what} {path} is too large ({info.st_size:,} bytes)")
-        chunks: list[bytes] = []
-        size = 0
-        while True:
-            chunk = os.read(fd, 1 << 20)
-            if not chunk:
-                break
-            size += len(chunk)
-            if size > max_bytes:  # it grew while we read
-                raise UsageError(f"{what} {path} is too large (over {max_bytes:,} bytes)")
-            chunks.append(chunk)
-        return b"".join(chunks)
-    except OSError as exc:
-        raise UsageError(f"cannot read {what} {path}: {reason(exc)}") from None
-    finally:
-        os.close(fd)
+
+
+def _refusal(what: str, path: Path, exc: FileRefused, limit: int) -> str:
+    if exc.kind == "too large":
+        return f"{what} {path} is too large ({exc.size:,} bytes; the limit is {limit:,})"
+    return f"{what} {path} is {exc.what_it_is}, not a regular file"
 
 
 def write_target(path: Path) -> Path:

@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import json
 import math
-import os
-import stat
 from collections.abc import Iterator, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
+
+from curiobot.scenes.files import FileRefused, read_bounded
 
 SCENE_FILE_VERSION = 1
 
@@ -187,38 +187,22 @@ def save_scene(scene: Scene | PerceivedScene, path: str | Path) -> None:
 def read_regular_file(path: str | Path, limit: int, what: str) -> bytes:
     """The bytes of a regular file of at most `limit` bytes, or a one-line SceneError.
 
-    The file is opened without blocking and checked with fstat before it is
-    read, so that a FIFO, a device such as /dev/zero or a directory is refused
-    at once rather than hanging or filling memory.
+    A FIFO, a device such as /dev/zero or a directory is refused at once
+    rather than hanging or filling memory (see scenes.files).
     """
     p = Path(path)
     try:
-        fd = os.open(p, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_BINARY", 0))
+        return read_bounded(p, limit)
     except FileNotFoundError:
         raise SceneError(f"{what} not found: {p}") from None
+    except FileRefused as exc:
+        if exc.kind == "too large":
+            raise SceneError(
+                f"{what} {p} is too large ({exc.size:,} bytes; the limit is {limit:,})"
+            ) from None
+        raise SceneError(f"{what} {p} is {exc.what_it_is}, not a regular file") from None
     except OSError as exc:
         raise SceneError(f"cannot read {what} {p}: {exc.strerror or exc}") from None
-    try:
-        info = os.fstat(fd)
-        if not stat.S_ISREG(info.st_mode):
-            raise SceneError(f"{p} is not a regular file")
-        if info.st_size > limit:
-            raise SceneError(f"{p} is too large ({info.st_size:,} bytes; the limit is {limit:,})")
-        chunks = []
-        size = 0
-        while size <= limit:
-            chunk = os.read(fd, min(1 << 20, limit + 1 - size))
-            if not chunk:
-                break
-            chunks.append(chunk)
-            size += len(chunk)
-        if size > limit:
-            raise SceneError(f"{p} is too large (more than {limit:,} bytes)")
-        return b"".join(chunks)
-    except OSError as exc:
-        raise SceneError(f"cannot read {what} {p}: {exc.strerror or exc}") from None
-    finally:
-        os.close(fd)
 
 
 def load_scene(path: str | Path) -> Scene | PerceivedScene:
