@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import json
 from pathlib import Path
 
 import cv2
@@ -264,8 +265,8 @@ def test_knowledge_files_with_legacy_shape_models_still_recognise(tmp_path: Path
             legacy = o.shape_descriptor[: len(SHAPE_TOLERANCES)]
             models.append(Model("shape", t.shape, legacy))
     path = tmp_path / "old.json"
-    Memory(tuple(models)).save(path)
-    memory = Memory.load(path)
+    path.write_text(json.dumps(Memory(tuple(models)).to_json()))
+    memory = Memory.from_json(json.loads(path.read_text()))
     assert all(len(m.value) == len(SHAPE_TOLERANCES) for m in memory.models)
     second = scene_for_seed(30, 22)
     seen2 = perceive(render(second))
