@@ -11,8 +11,7 @@ import argparse
 import importlib
 import sys
 from collections.abc import Sequence
-from importlib.metadata import PackageNotFoundError, version
-from typing import NoReturn
+from typing import Any, NoReturn
 
 #: Subcommand modules under curiobot.chat.cli, in --help order.
 SUBCOMMANDS: tuple[str, ...] = ("chat", "scene", "parse", "kb", "batch", "replay")
@@ -25,11 +24,18 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def _version() -> str:
-    try:
-        return version("curiobot")
-    except PackageNotFoundError:
-        return "unknown"
+class _Version(argparse.Action):
+    """`--version`: the version is looked up only when asked for (importlib.metadata is slow)."""
+
+    def __init__(self, option_strings: Sequence[str], dest: str, **kwargs: Any) -> None:
+        kwargs.update(nargs=0, default=argparse.SUPPRESS)
+        super().__init__(option_strings, dest, **kwargs)
+
+    def __call__(self, parser: argparse.ArgumentParser, *args: Any) -> NoReturn:
+        import curiobot
+
+        print(f"curiobot {curiobot.__version__}")  # stdout, as argparse's own version action
+        parser.exit(0)
 
 
 def build_parser() -> argparse.ArgumentParser:
@@ -37,7 +43,7 @@ def build_parser() -> argparse.ArgumentParser:
         prog="curiobot",
         description="A robot that learns the names of things in a scene by asking you.",
     )
-    parser.add_argument("--version", action="version", version=f"curiobot {_version()}")
+    parser.add_argument("--version", action=_Version, help="print the version and exit")
     sub = parser.add_subparsers(dest="command", metavar="COMMAND", parser_class=_Parser)
     for module in SUBCOMMANDS:
         importlib.import_module(f"curiobot.chat.cli.{module}").add_parser(sub)
