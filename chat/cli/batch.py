@@ -364,7 +364,10 @@ def _run(
             return interrupts.exit_status(exc)
     if not args.quiet:
         from curiobot.chat.batch.report import print_report, report_console
+        from curiobot.chat.cli.output import PlainConsole
 
-        print_report(report_console(), result.runs, config.strategies)
+        # Piped: the tables as tab-separated lines (chat/cli/output.py).
+        console = report_console() if sys.stdout.isatty() else PlainConsole(sys.stdout)
+        print_report(console, result.runs, config.strategies)
         print(f"wrote {', '.join(str(p) for p in written)}", file=sys.stderr)
     return 0

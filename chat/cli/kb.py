@@ -1,17 +1,19 @@
-"""`curiobot kb show FILE`: what a knowledge file (`chat --kb FILE`) holds.
+"""`curiobot kb show FILE [--json]`: what a knowledge file (`chat --kb FILE`) holds.
 
 One row per learned label: the feature it names, how many models (learned
 values) back it, and a readable form of the first one (a color as CIELAB, a
 shape by its descriptor's length). A rich table in a terminal, plain
-tab-separated lines when piped. A missing, unreadable or corrupt file is a
-one-line error and exit code 2. Labels with control characters are refused
-when the file is read, and everything shown is made terminal-safe as well.
+tab-separated lines when piped (chat/cli/output.py); `--json` prints the same
+rows as JSON, with every learned value in full. A missing, unreadable or
+corrupt file is a one-line error and exit code 2. Labels with control
+characters are refused when the file is read, and everything shown is made
+terminal-safe as well.
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
+import json
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -29,6 +31,7 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     sub = p.add_subparsers(dest="kb_command", metavar="ACTION", required=True)
     show = sub.add_parser("show", help="show what a knowledge file holds")
     show.add_argument("file", metavar="FILE", help="a knowledge file written by chat --kb")
+    show.add_argument("--json", action="store_true", help="print JSON instead of a table")
     show.set_defaults(run=run)
 
 
@@ -40,6 +43,22 @@ class Row:
     kind: str
     models: int
     value: str
+    #: Every learned value: a feature label's models, or an object label's feature values.
+    values: tuple[tuple[float, ...], ...] | tuple[tuple[str, tuple[float, ...]], ...]
+
+    def to_json(self) -> dict[str, object]:
+        """The row as JSON; `values` is a list of number lists, or for an object a mapping."""
+        if self.kind == "object":
+            learned: object = {name: list(v) for name, v in self.values}  # type: ignore[misc]
+        else:
+            learned = [list(v) for v in self.values]  # type: ignore[arg-type]
+        return {
+            "label": self.label,
+            "kind": self.kind,
+            "models": self.models,
+            "value": self.value,
+            "values": learned,
+        }
 
 
 def rows_of(memory: Memory) -> list[Row]:
@@ -49,10 +68,10 @@ def rows_of(memory: Memory) -> list[Row]:
     for m in memory.models:
         grouped.setdefault((m.feature, m.label), []).append(m.value)
     for (feature, label), values in grouped.items():
-        rows.append(Row(label, feature, len(values), _describe(feature, values[0])))
+        rows.append(Row(label, feature, len(values), _describe(feature, values[0]), tuple(values)))
     for o in memory.objects:
         parts = ", ".join(f"{name}: {_describe(name, v)}" for name, v in o.values)
-        rows.append(Row(o.label, "object", 1, parts))
+        rows.append(Row(o.label, "object", 1, parts, o.values))
     return rows
 
 
@@ -85,6 +104,7 @@ def _swatches(memory: Memory, rows: list[Row]) -> list[Text]:
 
 
 def run(args: argparse.Namespace) -> int:
+    from curiobot.chat.cli.output import stdout_console
     from curiobot.chat.persistence import read_knowledge_file
     from curiobot.chat.sanitize import terminal_safe as safe
 
@@ -93,27 +113,28 @@ def run(args: argparse.Namespace) -> int:
     if memory is None:
         raise UsageError(f"knowledge file not found: {path}")
     rows = rows_of(memory)
-    out = sys.stdout
     shown = safe(str(path))
-    if not out.isatty():
-        out.write(f"{shown}: {len(rows)} labels\n")
-        for r in rows:
-            out.write(f"{safe(r.label)}\t{safe(r.kind)}\t{r.models}\t{safe(r.value)}\n")
+    if args.json:
+        # json.dumps escapes every control character, so the labels need no more.
+        doc = {"file": str(path), "labels": [r.to_json() for r in rows]}
+        print(json.dumps(doc, indent=2))
         return 0
-    from rich.console import Console
     from rich.table import Table
     from rich.text import Text
 
+    console = stdout_console()
+    # A block of each learned color, in a terminal only: piped text stays plain.
+    swatches = _swatches(memory, rows) if console.is_terminal else [Text("") for _ in rows]
     # Text, not str: a str cell would be read as rich markup ("[blink]...").
     table = Table(title=Text(f"{shown}: {len(rows)} labels"), title_justify="left")
     table.add_column("label", style="bold")
     table.add_column("names a")
     table.add_column("models", justify="right")
     table.add_column("learned value")
-    for r, swatch in zip(rows, _swatches(memory, rows), strict=True):
+    for r, swatch in zip(rows, swatches, strict=True):
         value = Text.assemble(swatch, safe(r.value))
         table.add_row(Text(safe(r.label)), Text(safe(r.kind)), str(r.models), value)
-    Console(highlight=False).print(table)
-    if not rows:
-        Console(highlight=False).print("It holds no labels yet.")
+    console.print(table)
+    if not rows and console.is_terminal:
+        console.print("It holds no labels yet.")
     return 0

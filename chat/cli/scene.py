@@ -8,7 +8,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import sys
 from pathlib import Path
 from typing import Any
 
@@ -157,10 +156,10 @@ def describe(scene: Any) -> dict[str, Any]:
 
 
 def _print_tables(doc: dict[str, Any]) -> None:
-    from rich.console import Console
     from rich.table import Table
     from rich.text import Text
 
+    from curiobot.chat.cli.output import stdout_console
     from curiobot.chat.sanitize import terminal_safe
 
     def cell(value: object) -> Text:
@@ -190,9 +189,7 @@ def _print_tables(doc: dict[str, Any]) -> None:
             cell(o["region_name"]),
             cell("; ".join(by_subject.get(o["id"], [])) or "-"),
         )
-    # Piped output gets a wide console, so that a relation list is not wrapped to 80 columns.
-    width = None if sys.stdout.isatty() else 160
-    Console(file=sys.stdout, width=width).print(table)
+    stdout_console().print(table)  # piped: plain tab-separated lines, one per object
 
 
 def _name(o: dict[str, Any], truth: bool) -> str:
