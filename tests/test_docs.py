@@ -25,9 +25,10 @@ it gives none) and at most CURIOBOT_DOCS_SCENES scenes (default 1; with
 `--shard i/n`, n, so that no shard is empty); any other command's
 `--scenes K` is cut the same way. `-rP` shows every command as it ran, and how
 long it took. CURIOBOT_DOCS_SCENES=all runs every command exactly as written
-(an hour). A command this test cannot run is
-listed in NOT_RUN with the reason; a listed command that the docs no longer
-have fails the test, so the list cannot go stale.
+(the docs' full experiments: far longer than a test). A command this test
+cannot run is listed in NOT_RUN with the reason; a listed command that the
+docs no longer have fails the test, so the list cannot go stale. What a
+command prints is not checked here: the commands have tests of their own.
 
 Blocks tagged `transcript` are scripted transcripts (docs/transcripts.md) and
 must replay green. Blocks tagged `python` run, except README.md's and
@@ -42,6 +43,7 @@ import importlib.util
 import io
 import os
 import re
+import signal
 import subprocess
 import sys
 import time
@@ -57,6 +59,11 @@ DOCS = (ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md")))
 SHELL = frozenset({"sh", "bash", "shell", "console"})
 #: Python blocks run by another test module.
 PYTHON_ELSEWHERE = {"README.md": "tests/batch/test_api_example.py", "api.md": "the same"}
+
+#: Seconds a command may take (a daemon such as a scheduler would never end).
+TIMEOUT = 240
+#: The status reported for a command that took longer.
+TIMED_OUT = -1
 
 #: What a command that reads replies from stdin is given when its line gives it none.
 REPLIES = "a red circle\nno idea\nblue star\n"
@@ -261,17 +268,22 @@ class Runner:
 
     def _bash(self, text: str, out: Path, err: Path) -> int:
         with out.open("wb") as o, err.open("wb") as e:
-            done = subprocess.run(
+            proc = subprocess.Popen(
                 ["bash", "-c", text],
                 cwd=self.folder,
                 env=self.env,
-                input=REPLIES.encode(),
+                stdin=subprocess.PIPE,
                 stdout=o,
                 stderr=e,
-                timeout=600,
-                check=False,
+                start_new_session=True,  # its own group, so that a timeout ends all of it
             )
-        return done.returncode
+            try:
+                proc.communicate(REPLIES.encode(), timeout=TIMEOUT)
+            except subprocess.TimeoutExpired:
+                os.killpg(proc.pid, signal.SIGKILL)
+                proc.wait()
+                return TIMED_OUT
+        return proc.returncode
 
     def _fork(self, parts: list[str], out: Path, err: Path) -> int:
         stdin = self.folder / f".in{self.count}"
@@ -290,7 +302,12 @@ class Runner:
         pid = zygote.spawn(
             argv.split("\0")[:-1], self.folder, self.env, stdin=stdin, stdout=out, stderr=err
         )
-        return zygote.wait(pid, timeout=600)
+        try:
+            return zygote.wait(pid, timeout=TIMEOUT)
+        except AssertionError:  # no "exited" in time: end it, and keep the spawner usable
+            os.kill(pid, signal.SIGKILL)
+            zygote.wait(pid, timeout=60)
+            return TIMED_OUT
 
 
 def _zygote():  # -> _reliability_support.Zygote
@@ -316,7 +333,8 @@ def _report(command: Command, ran: str, outcome: Outcome, expected: int) -> str:
     lines = [f"{command.where}: {command.text}"]
     if ran != command.text:
         lines.append(f"  ran as: {ran}")
-    lines.append(f"  exit {outcome.status}, expected {expected}")
+    status = f"killed after {TIMEOUT} s" if outcome.status == TIMED_OUT else outcome.status
+    lines.append(f"  exit {status}, expected {expected}")
     for name, text in (("stdout", outcome.stdout), ("stderr", outcome.stderr)):
         tail = text.strip().splitlines()[-8:]
         lines.extend(f"  {name}| {t}" for t in tail)
