@@ -497,6 +497,12 @@ def _claims(code: str) -> list[tuple[int, str, object]]:
     return claims
 
 
+def test_the_claims_reader() -> None:
+    code = "x = 2  # two\nx + 1  # 3\nx  # 'no'\n(x, None)  # (2, None): a pair\nx  # about two\n"
+    assert _claims(code) == [(2, "x + 1", 3), (3, "x", "no"), (4, "(x, None)", (2, None))]
+    assert any(_claims(b.text) for b in _python_blocks())  # docs/nlu.md states values
+
+
 @pytest.mark.parametrize("block", _python_blocks(), ids=lambda b: f"{b.path.name}:{b.line}")
 def test_documented_python_runs_and_shows_what_it_says(block: Block) -> None:
     namespace: dict[str, object] = {"__name__": "__doc_example__"}
