@@ -127,6 +127,8 @@ def run(args: argparse.Namespace) -> int:
     swatches = _swatches(memory, rows) if console.is_terminal else [Text("") for _ in rows]
     # Text, not str: a str cell would be read as rich markup ("[blink]...").
     table = Table(title=Text(f"{shown}: {len(rows)} labels"), title_justify="left")
+    # Piped, the rows follow the title directly, as they always have: scripts read them.
+    table.show_header = console.is_terminal
     table.add_column("label", style="bold")
     table.add_column("names a")
     table.add_column("models", justify="right")

@@ -2,10 +2,10 @@
 
 The same rich Tables serve both. Piped (stdout not a terminal), every table
 becomes plain lines that `grep`, `cut -f` and `column -t -s $'\\t'` take as
-they are: its title, then its column names, then one line per row, the cells
-separated by tabs, and no box drawing, no escape codes and no wrapping. A
-table after other output is set off by an empty line; other text is printed
-as it is, unstyled and unwrapped.
+they are: its title, then its column names (unless the table hides them),
+then one line per row, the cells separated by tabs, and no box drawing, no
+escape codes and no wrapping. A table after other output is set off by an
+empty line; other text is printed as it is, unstyled and unwrapped.
 """
 
 from __future__ import annotations
@@ -58,7 +58,8 @@ class PlainConsole(Console):
         lines = []
         if table.title:
             lines.append(self._plain(table.title))
-        lines.append("\t".join(self._plain(c.header) for c in table.columns))
+        if table.show_header:
+            lines.append("\t".join(self._plain(c.header) for c in table.columns))
         cells = [list(c.cells) for c in table.columns]
         for row in zip(*cells, strict=True):
             lines.append("\t".join(self._plain(cell) for cell in row))

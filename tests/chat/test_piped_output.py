@@ -79,8 +79,7 @@ def test_kb_show_piped_and_as_json(tmp_path: Path) -> None:
     _knowledge_file(kb)
     lines = _piped(["kb", "show", "me.json"], tmp_path).splitlines()
     assert lines[0] == "me.json: 3 labels"
-    assert lines[1].split("\t") == ["label", "names a", "models", "learned value"]
-    assert [line.split("\t") for line in lines[2:]] == [
+    assert [line.split("\t") for line in lines[1:]] == [
         ["crimson", "color", "2", "Lab 40 +60 +30"],
         ["blob", "shape", "1", "descriptor of 10 numbers"],
         ["mug", "object", "1", "color: Lab 40 +60 +30, shape: descriptor of 10 numbers"],
@@ -98,7 +97,7 @@ def test_kb_show_piped_and_as_json(tmp_path: Path) -> None:
         "color": [40.0, 60.0, 30.0],
         "shape": [float(i) for i in range(10)],
     }
-    assert mug["value"] == lines[4].split("\t")[3]  # the table's readable form
+    assert mug["value"] == lines[3].split("\t")[3]  # the table's readable form
 
 
 def test_batch_tables_piped(tmp_path: Path) -> None:
@@ -135,6 +134,7 @@ def test_plain_console_writes_any_table_plainly(tmp_path: Path) -> None:
         table.add_section()
         table.add_row("[unclosed", "z" * 300)
         console.print(table)
-    assert path.read_text() == (
-        "before\n\nT\na\tb\nx\ttwo lines with a tab\n[unclosed\t" + "z" * 300 + "\na caption\n"
-    )
+        table.show_header = False
+        console.print(table)
+    body = "x\ttwo lines with a tab\n[unclosed\t" + "z" * 300 + "\na caption\n"
+    assert path.read_text() == f"before\n\nT\na\tb\n{body}\nT\n{body}"
