@@ -45,6 +45,7 @@ Features added for categories:
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import cv2
@@ -112,19 +113,50 @@ def notch_features(
     `dent` (px) is how much more than a pixel the picture's compression may
     dent an outline (see perception.RINGING_DENT).
     """
-    simple = cv2.approxPolyDP(outline.points.reshape(-1, 1, 2), SMOOTH_PIXELS, True)
-    pts = simple.reshape(-1, 2)
-    if len(pts) < 4:
+    f = OUTLINE_UPSAMPLE
+    # Simplified in the traced (upsampled, integer) pixels, so that OpenCV's
+    # convexity defects apply; the tolerance scales with the upsampling.
+    simple = cv2.approxPolyDP(outline.contour, SMOOTH_PIXELS * f, True)
+    if len(simple) < 4:
         return 0.0, 0.0
-    idx = cv2.convexHull(simple, returnPoints=False).ravel()
-    depths, areas, deepest = _defects(pts, idx)
+    idx = cv2.convexHull(simple, returnPoints=False)
+    depths, areas, deepest = polygon_defects(simple, idx)
+    depths, areas = depths / f, areas / (f * f)
     if contact is not None and len(depths):
-        r = np.clip(np.rint(deepest[:, 1]).astype(int), 0, contact.shape[0] - 1)
-        c = np.clip(np.rint(deepest[:, 0]).astype(int), 0, contact.shape[1] - 1)
+        # Deepest points back to ROI pixels: (u + 1/2) / f - 1/2.
+        r = np.clip(np.rint((deepest[:, 1] + 0.5) / f - 0.5).astype(int), 0, contact.shape[0] - 1)
+        c = np.clip(np.rint((deepest[:, 0] + 0.5) / f - 0.5).astype(int), 0, contact.shape[1] - 1)
         depths = np.where(contact[r, c] > 0, 0.0, depths)
     hull_area = outline.hull_area
     count = notches(depths, areas, hull_area, dent)
     return float(count), float(areas.max(initial=0.0)) / hull_area
+
+
+def polygon_defects(
+    contour: np.ndarray, hull_idx: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """(depths, areas, deepest points) of the convexity defects of an integer contour.
+
+    OpenCV's convexityDefects (depths to 1/256 px) with the area between each
+    hull edge and the outline under it from a cumulative shoelace sum; where
+    OpenCV refuses the hull (indices not monotonic: an outline that touches
+    itself), the same is computed with numpy.
+    """
+    pts = contour.reshape(-1, 2)
+    try:
+        d = cv2.convexityDefects(contour, hull_idx)
+    except cv2.error:
+        return _defects(pts, hull_idx)
+    if d is None:
+        return np.zeros(0), np.zeros(0), np.zeros((0, 2))
+    d = d.reshape(-1, 4)
+    p = pts.astype(np.float64)
+    q = np.roll(p, -1, axis=0)
+    cum = np.concatenate(([0.0], np.cumsum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1])))
+    s, e = d[:, 0], d[:, 1]
+    run = np.where(e >= s, cum[e] - cum[s], cum[-1] - cum[s] + cum[e])
+    closing = p[e, 0] * p[s, 1] - p[s, 0] * p[e, 1]
+    return d[:, 3] / 256.0, np.abs(run + closing) / 2, p[d[:, 2]]
 
 
 def notches(depths: np.ndarray, areas: np.ndarray, hull_area: float, dent: float = 0.0) -> int:
@@ -139,6 +171,7 @@ class Outline:
     """The traced outline of one object, in its ROI's pixel units."""
 
     points: np.ndarray  # (n, 2) float32, in outline order
+    contour: np.ndarray  # the same outline in traced (upsampled) pixels, int32 (n, 1, 2)
     hull_idx: np.ndarray  # indices of the convex hull's vertices into points
     mask: np.ndarray  # the upsampled coverage >= 1/2, uint8 (for splitting)
     area: float
@@ -149,7 +182,7 @@ def trace(alpha: np.ndarray) -> Outline | None:
     """The outer outline of a coverage map at half coverage (None if there is none)."""
     f = OUTLINE_UPSAMPLE
     up = cv2.resize(alpha, None, fx=f, fy=f, interpolation=cv2.INTER_LINEAR)
-    mask = (up >= 0.5).astype(np.uint8)
+    mask = cv2.compare(up, 0.5, cv2.CMP_GE)  # 255 where covered at least half
     contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     if not contours:
         return None
@@ -158,10 +191,20 @@ def trace(alpha: np.ndarray) -> Outline | None:
         return None
     # Back to ROI pixel units: upsampled pixel u has its center at (u + 1/2) / f - 1/2.
     pts = (c.reshape(-1, 2).astype(np.float32) + 0.5) / f - 0.5
-    idx = cv2.convexHull(c, returnPoints=False).ravel()
+    hull = cv2.convexHull(c, returnPoints=False)
+    idx = hull.ravel()
     area = abs(cv2.contourArea(pts))
     hull_area = max(abs(cv2.contourArea(pts[idx])), 1e-9)
-    return Outline(pts, idx, mask, area, hull_area)
+    return Outline(pts, c, idx, mask, area, hull_area)
+
+
+#: The descriptor of an object without an outline (nothing to trace).
+_EMPTY: tuple[float, ...] = (
+    (1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0) + (0.0,) * 9 + (1.0, 0.0, 4.0)
+)
+
+#: One object to describe: its outline, coverage moments, centroid and notches.
+Item = tuple["Outline | None", dict[str, float], float, float, "tuple[float, float] | None"]
 
 
 def describe(
@@ -176,18 +219,44 @@ def describe(
     `notch` is what `notch_features` gives for the outline, when the caller
     has it already (it may know where the shape touches others).
     """
-    if outline is None:
-        return (
-            (1.0, 1.0, 0.0, 1.0, 1.0, 1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0)
-            + (0.0,) * 9
-            + (
-                1.0,
-                0.0,
-                4.0,
-            )
-        )
-    pts, idx = outline.points, outline.hull_idx
-    hull = pts[idx]
+    return describe_all([(outline, m, cx, cy, notch)])[0]
+
+
+def describe_all(items: Sequence[Item]) -> list[tuple[float, ...]]:
+    """The descriptors of many objects at once (see `describe`).
+
+    The features computed with numpy (the hull's roundness and harmonics) are
+    computed for all objects in one pass: a picture's objects are many and
+    small, and per-object numpy calls would cost more than the arithmetic.
+    """
+    out: list[tuple[float, ...]] = [_EMPTY] * len(items)
+    live = [i for i, item in enumerate(items) if item[0] is not None]
+    if not live:
+        return out
+    hulls = []
+    for i in live:
+        o = items[i][0]
+        assert o is not None
+        hulls.append(o.points[o.hull_idx])
+    centers = np.array([(items[i][2], items[i][3]) for i in live], dtype=np.float64)
+    rounds = _hull_roundness_all(hulls, centers)
+    harmonics = _hull_harmonics_all(hulls, centers)
+    for n, i in enumerate(live):
+        outline, m, _, _, notch = items[i]
+        assert outline is not None
+        out[i] = _describe_one(outline, m, hulls[n], notch, rounds[n], harmonics[n])
+    return out
+
+
+def _describe_one(
+    outline: Outline,
+    m: dict[str, float],
+    hull: np.ndarray,
+    notch: tuple[float, float] | None,
+    roundness: float,
+    h: Sequence[float],
+) -> tuple[float, ...]:
+    pts = outline.points
     area, hull_area = outline.area, outline.hull_area
 
     mu20, mu02, mu11 = m["mu20"], m["mu02"], m["mu11"]
@@ -195,17 +264,13 @@ def describe(
     major, minor = (mu20 + mu02 + spread) / 2, (mu20 + mu02 - spread) / 2
     elongation = math.sqrt(max(minor, 0.0) / major) if major > 0 else 1.0
 
-    depths = defect_depths(pts, idx)
-    defect = (float(depths.max()) if depths.size else 0.0) / math.sqrt(hull_area)
+    defect = _deepest(outline) / math.sqrt(hull_area)
     concavities, notch_area = notch if notch is not None else notch_features(outline)
 
     (_, _), (bw, bh), _ = cv2.minAreaRect(hull)  # the hull gives the same, faster
     box_fill = area / max(bw * bh, 1e-9)
     _, radius = cv2.minEnclosingCircle(hull)
     disc_fill = area / max(math.pi * radius * radius, 1e-9)
-    hull64 = hull.reshape(-1, 2).astype(np.float64)
-    roundness = _hull_roundness(hull64, cx, cy)
-    h = _hull_harmonics(hull64, cx, cy)
     # Coverage over the outer outline's area: 1 for a filled shape, less with holes.
     fill = float(m["m00"]) / max(area, 1e-9)
     excess, quad = _corner_fits(hull)
@@ -237,6 +302,18 @@ def describe(
         perimeter,
     )
     return tuple(round(float(v), 6) for v in values)
+
+
+def _deepest(outline: Outline) -> float:
+    """The deepest convexity defect of the whole outline, in ROI pixels."""
+    try:
+        d = cv2.convexityDefects(outline.contour, outline.hull_idx.reshape(-1, 1))
+    except cv2.error:  # hull indices not monotonic: an outline that touches itself
+        depths = defect_depths(outline.points, outline.hull_idx)
+        return float(depths.max()) if depths.size else 0.0
+    if d is None:
+        return 0.0
+    return float(d.reshape(-1, 4)[:, 3].max()) / (256.0 * OUTLINE_UPSAMPLE)
 
 
 def defect_depths(outline_pts: np.ndarray, hull_idx: np.ndarray) -> np.ndarray:
@@ -324,18 +401,36 @@ def _quad_angles(quad: np.ndarray | None) -> tuple[float, float, float]:
     return (min(pa, pb), max(pa, pb), skew)
 
 
-def _hull_roundness(hull: np.ndarray, cx: float, cy: float) -> float:
-    """Nearest over farthest distance from the centroid to the convex hull.
+def _segments(
+    hulls: Sequence[np.ndarray], centers: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All hulls' vertices relative to their centroids, one after another (float64),
+    with each vertex's object number and each object's first vertex."""
+    counts = np.array([len(h) for h in hulls])
+    starts = np.concatenate(([0], np.cumsum(counts)[:-1]))
+    obj = np.repeat(np.arange(len(hulls)), counts)
+    p0 = np.concatenate(hulls).reshape(-1, 2).astype(np.float64) - centers[obj]
+    return p0, obj, starts
+
+
+def _hull_roundness_all(hulls: Sequence[np.ndarray], centers: np.ndarray) -> list[float]:
+    """Per hull, nearest over farthest distance from the centroid to the hull.
 
     The hull, not the outline, so that notches (heart, moon) do not make it
     jitter; for convex shapes the two are the same.
     """
-    p0 = hull - (cx, cy)
-    seg = np.concatenate([p0[1:], p0[:1]]) - p0
+    p0, _, starts = _segments(hulls, centers)
+    ends = np.append(starts[1:], len(p0))
+    # Each vertex's successor within its own hull (the last one's is the first).
+    succ = np.arange(1, len(p0) + 1)
+    succ[ends - 1] = starts
+    seg = p0[succ] - p0
     t = np.clip(-(p0 * seg).sum(1) / np.maximum((seg * seg).sum(1), 1e-12), 0.0, 1.0)
-    nearest = np.hypot(*(p0 + t[:, None] * seg).T).min()
-    farthest = np.hypot(p0[:, 0], p0[:, 1]).max()
-    return float(nearest / farthest) if farthest > 0 else 1.0
+    near = np.hypot(*(p0 + t[:, None] * seg).T)
+    nearest = np.minimum.reduceat(near, starts)
+    farthest = np.maximum.reduceat(np.hypot(p0[:, 0], p0[:, 1]), starts)
+    ratio = nearest / np.where(farthest > 0, farthest, 1.0)
+    return [float(v) if f > 0 else 1.0 for v, f in zip(ratio, farthest, strict=True)]
 
 
 _RAYS = 128  # 16 samples per period of the 8th harmonic
@@ -343,26 +438,35 @@ _RAY_ANGLES = 2 * np.pi * np.arange(_RAYS) / _RAYS
 _RAY_DX, _RAY_DY = np.cos(_RAY_ANGLES), np.sin(_RAY_ANGLES)
 
 
-def _hull_harmonics(hull: np.ndarray, cx: float, cy: float) -> tuple[float, ...]:
-    """Amplitudes of HARMONICS in the hull's radius-against-angle profile.
+def _hull_harmonics_all(hulls: Sequence[np.ndarray], centers: np.ndarray) -> np.ndarray:
+    """Per hull, the amplitudes of HARMONICS in its radius-against-angle profile.
 
     The profile is sampled on _RAYS equal angles and divided by its mean, so
     the amplitudes are invariant to scale, and (being magnitudes) to rotation.
     A regular n-gon has energy only at multiples of n.
     """
-    p = hull - (cx, cy)
+    p, obj, starts = _segments(hulls, centers)
+    counts = np.diff(np.append(starts, len(p)))
     ang = np.arctan2(p[:, 1], p[:, 0]) % (2 * np.pi)
-    order = np.argsort(ang, kind="stable")
+    order = np.lexsort((ang, obj))  # by angle within each hull (stable)
     p, ang = p[order], ang[order]
     # The centroid is inside the hull, so the hull is star-shaped about it and each
     # ray crosses the edge between the two vertices whose angles bracket it.
-    j = np.searchsorted(ang, _RAY_ANGLES, side="right") % len(p)
-    a, b = p[j - 1], p[j]
+    # One search for all hulls: keys offset by 8 (> 2 pi) per hull.
+    key = obj * 8.0 + ang
+    n_obj = len(hulls)
+    rays = (np.arange(n_obj)[:, None] * 8.0 + _RAY_ANGLES[None]).ravel()
+    first = np.repeat(starts, _RAYS)
+    count = np.repeat(counts, _RAYS)
+    j = (np.searchsorted(key, rays, side="right") - first) % count
+    a, b = p[first + (j - 1) % count], p[first + j]
     e = b - a
-    den = _RAY_DX * e[:, 1] - _RAY_DY * e[:, 0]
+    dx, dy = np.tile(_RAY_DX, n_obj), np.tile(_RAY_DY, n_obj)
+    den = dx * e[:, 1] - dy * e[:, 0]
     num = a[:, 0] * e[:, 1] - a[:, 1] * e[:, 0]
     safe = np.abs(den) > 1e-12
     r = np.where(safe, num / np.where(safe, den, 1.0), np.hypot(a[:, 0], a[:, 1]))
-    r = r / r.mean()
-    spectrum = np.abs(np.fft.rfft(r)) * (2.0 / _RAYS)
-    return tuple(float(spectrum[k]) for k in HARMONICS)
+    r = r.reshape(n_obj, _RAYS)
+    r = r / r.mean(axis=1, keepdims=True)
+    spectrum = np.abs(np.fft.rfft(r, axis=1)) * (2.0 / _RAYS)
+    return spectrum[:, list(HARMONICS)]

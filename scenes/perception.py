@@ -48,7 +48,7 @@ from curiobot.scenes.descriptor import (
     OUTLINE_UPSAMPLE,
     SHAPE_FEATURES,
     Outline,
-    describe,
+    describe_all,
     notch_features,
     trace,
 )
@@ -308,6 +308,22 @@ class _Measured:
 
 
 @dataclass(frozen=True, slots=True)
+class _Pending:
+    """One object's measurements before its descriptor (computed for all objects at once)."""
+
+    x: float
+    y: float
+    bgr: tuple[float, float, float]
+    outline: Outline | None
+    moments: dict[str, float]
+    cx: float  # the centroid in its ROI's pixels (the outline's frame)
+    cy: float
+    notch: tuple[float, float]
+    area: float
+    uncertain: bool
+
+
+@dataclass(frozen=True, slots=True)
 class _Found:
     objects: list[_Measured]
     notes: list[str]
@@ -367,7 +383,7 @@ class _Perceiver:
         # JPEG's blocks move an outline by up to about a block times the
         # ringing's share of a strong edge's contrast: notches must be deeper.
         self.dent = RINGING_DENT * ringing / STRONG_LEVELS
-        objects: list[_Measured] = []
+        objects: list[_Pending] = []
         specks = 0
         textured = 0.0
         fg = 0.0
@@ -417,7 +433,12 @@ class _Perceiver:
         if not objects:
             plain = "all white" if min(self.bg.reference) >= 254.5 else "all one color"
             raise SceneError(f"the image has no objects (it is empty or {plain})")
-        return _Found(objects, [])
+        descs = describe_all([(t.outline, t.moments, t.cx, t.cy, t.notch) for t in objects])
+        measured = [
+            _Measured(t.x, t.y, t.bgr, d, t.area, t.uncertain)
+            for t, d in zip(objects, descs, strict=True)
+        ]
+        return _Found(measured, [])
 
     def _ringing(self) -> tuple[float, np.ndarray | None]:
         """How strong the ringing beside strong edges is (levels), and where it can be.
@@ -445,7 +466,7 @@ class _Perceiver:
 
     # -- one component -------------------------------------------------------------
 
-    def _component(self, k: int, stat: np.ndarray) -> tuple[list[_Measured], bool]:
+    def _component(self, k: int, stat: np.ndarray) -> tuple[list[_Pending], bool]:
         """The objects of component k, and whether its interior is textured."""
         x0 = max(int(stat[cv2.CC_STAT_LEFT]) - 3, 0)
         y0 = max(int(stat[cv2.CC_STAT_TOP]) - 3, 0)
@@ -453,7 +474,7 @@ class _Perceiver:
         y1 = min(int(stat[cv2.CC_STAT_TOP] + stat[cv2.CC_STAT_HEIGHT]) + 3, self.h)
         roi = _Roi(self, k, x0, y0, x1, y1)
         parts, textured = roi.color_parts()
-        out: list[_Measured] = []
+        out: list[_Pending] = []
         for part_mask, color in parts:
             out += roi.objects_of(part_mask, color, [p for p, _ in parts if p is not part_mask])
         return out, textured
@@ -535,7 +556,7 @@ class _Roi:
 
     def objects_of(
         self, part: np.ndarray, color: np.ndarray, rivals: list[np.ndarray]
-    ) -> list[_Measured]:
+    ) -> list[_Pending]:
         """The objects of one color part: its pieces at half coverage, split at necks."""
         per = self.per
         depth = float(np.abs(color.astype(np.float32) - per.ref).max())
@@ -555,7 +576,7 @@ class _Roi:
         big = [j for j in range(1, n) if stats[j, cv2.CC_STAT_AREA] >= MIN_PIXELS // 2]
         if len(big) <= 1:
             return self._measure_piece(alpha, color, depth)
-        out: list[_Measured] = []
+        out: list[_Pending] = []
         for j in big:
             piece = (lab == j).astype(np.uint8)
             rest = ((lab != j) & (lab != 0)).astype(np.uint8)
@@ -568,7 +589,7 @@ class _Roi:
 
     def _measure_piece(
         self, alpha: np.ndarray, color: np.ndarray, depth: float, split: bool = True
-    ) -> list[_Measured]:
+    ) -> list[_Pending]:
         m = cv2.moments(alpha)
         if m["m00"] <= 0:
             return []
@@ -583,7 +604,7 @@ class _Roi:
         ):
             parts, uncertain = _neck_split(outline)
             if len(parts) > 1:
-                out: list[_Measured] = []
+                out: list[_Pending] = []
                 for p in parts:
                     a = alpha * p
                     if cv2.countNonZero((a >= 0.5).astype(np.uint8)) >= MIN_PIXELS // 2:
@@ -594,9 +615,9 @@ class _Roi:
         if m["m00"] < MIN_PIXELS / 2:
             return []
         cx, cy = m["m10"] / m["m00"], m["m01"] / m["m00"]
-        desc = describe(outline, m, cx, cy, notch)
         bgr = (float(color[0]), float(color[1]), float(color[2]))
-        return [_Measured(cx + self.x0, cy + self.y0, bgr, desc, float(m["m00"]), uncertain)]
+        x, y = cx + self.x0, cy + self.y0
+        return [_Pending(x, y, bgr, outline, m, cx, cy, notch, float(m["m00"]), uncertain)]
 
 
 def _unalias(alpha: np.ndarray) -> np.ndarray:
