@@ -2,7 +2,7 @@
 
 The main test is a whole conversation on a bundled scene with the installed
 `curiobot` as a subprocess: a small driver reads each question line and
-writes the simulated human's reply. The simulated human (chat.oracle) works
+writes the simulated human's reply. The simulated human (chat.sim.oracle) works
 out which object the question means from the question's text and the ground
 truth only, never from the log's `target`, and phrases its answers in varied
 ways, so the robot's NLU is in the loop. Afterwards every label the robot
@@ -19,13 +19,14 @@ import numpy as np
 import pytest
 from chat_driver import QUESTION, PipedChat, chat_env, run_curiobot
 
-from curiobot.chat.oracle import Oracle
-from curiobot.chat.readers import DEFAULT_PANEL
-from curiobot.chat.session import DEFAULT_KNOWS
+from curiobot.chat.sim.oracle import Oracle
+from curiobot.chat.sim.readers import DEFAULT_PANEL
 from curiobot.core.bound import lower_bound
 from curiobot.core.knowledge import KnowledgeBase
 from curiobot.core.memory import Memory
+from curiobot.scenes.bundled import PAPER_KNOWS as DEFAULT_KNOWS
 from curiobot.scenes.bundled import load_bundled
+from curiobot.scenes.model import Scene, load_scene
 from curiobot.scenes.perception import match_truth, perceive
 from curiobot.scenes.render import render
 
@@ -104,13 +105,16 @@ def test_piped_conversation_learns_every_label_correctly(
 def test_the_human_reading_stops_and_says_so_when_no_clear_question_is_left(
     tmp_path: Path,
 ) -> None:
-    # scene20 has a dense cluster of one-of-a-kind objects: once the robot has learned
-    # what it can ask clearly, it names how many objects it cannot describe and stops.
-    truth = load_bundled("scene20")
+    # dense20 (`scene new --objects 20 --seed 22`) has a tight cluster of one-of-a-kind
+    # objects: once the robot has learned what it can ask clearly, it names how many
+    # objects it cannot describe and stops.
+    scene_path = Path(__file__).parent / "data" / "dense20.json"
+    truth = load_scene(scene_path)
+    assert isinstance(truth, Scene)
     oracle = Oracle(truth, np.random.default_rng(11), panel=DEFAULT_PANEL)
     log_path = tmp_path / "log.jsonl"
     chat = PipedChat(
-        ["chat", "--scene", "scene20", "--log", str(log_path)],
+        ["chat", "--scene", str(scene_path), "--log", str(log_path)],
         tmp_path,
         chat_env(tmp_path / "state"),
     )

@@ -11,7 +11,8 @@ from pathlib import Path
 
 import pytest
 
-from curiobot.chat.conversation import QuestionRecord, QuietObserver
+from curiobot.chat.conversation import QuietObserver
+from curiobot.chat.messages import QuestionRecord
 from curiobot.chat.session import ChatOptions, SessionContext, build_session
 
 
@@ -115,8 +116,9 @@ def test_options_are_checked(tmp_path: Path) -> None:
 def test_rich_display_draws_bars_and_tables(tmp_path: Path) -> None:
     from rich.console import Console
 
-    from curiobot.chat.conversation import RobotLine
-    from curiobot.chat.terminal import Display
+    from curiobot.chat.messages import RobotLine
+    from curiobot.chat.ui.display import Display
+    from curiobot.chat.ui.render import RichDisplay
 
     stdin = io.BufferedReader(io.BytesIO(b""))
     session = build_session(ChatOptions(), stdin=stdin, stdout=io.StringIO(), interactive=False)
@@ -124,13 +126,14 @@ def test_rich_display_draws_bars_and_tables(tmp_path: Path) -> None:
     conversation.last_selection = conversation.engine.ask()
     out = io.StringIO()
     console = Console(file=out, width=120, height=40, color_system="truecolor", force_terminal=True)
-    display = Display(session.display.view, console=console)
+    display = Display(session.display.view, RichDisplay(console))
     display.bind(conversation)
     display.start()
     display.on_line(RobotLine("known", "I already know pink star."))
+    commands = {c.name: c for c in display.commands()}
     for command in ("help", "known", "why", "scene"):
-        assert display.on_command(conversation, command, "")
-    assert not display.on_command(conversation, "skip", "")  # the loop's, not the display's
+        assert commands[command].run(conversation, "") is None  # the question still stands
+    assert "skip" not in commands  # the loop's, not the display's
     raw = out.getvalue()
     text = re.sub(r"\x1b\[[0-9;]*m", "", raw)
     assert text.count("▀") > 2 * 120 * 10  # drawn twice (start and /scene), at full width
@@ -140,3 +143,20 @@ def test_rich_display_draws_bars_and_tables(tmp_path: Path) -> None:
     assert "beta" in text and "gamma" in text and "delta" in text  # /why table
     assert "/forget LABEL" in text  # /help
     assert (session.display.view.known_png).exists()
+
+
+def test_features_add_size_to_what_the_chat_learns(tmp_path: Path) -> None:
+    sizes = Path(__file__).resolve().parents[1] / "transcripts" / "sizes.json"
+    knows = "red circle, blue square, blue octagon, green hexagon, yellow star"
+    lines, summary, records = _run(
+        ["small", "it's big"], tmp_path, scene=str(sizes), features=("color", "shape", "size"),
+        knows=knows,
+    )  # fmt: skip
+    assert "What is the size of the object in the top left corner of the scene?" in lines
+    assert "Learned: large red circle. That also labels 2 other objects." in lines
+    assert summary.complete  # type: ignore[attr-defined]
+    assert [r.parse.label("size") for r in records if r.parse] == ["small", "large"]
+    from curiobot.chat.errors import UsageError
+
+    with pytest.raises(UsageError, match="--features: unknown feature 'weight'"):
+        ChatOptions(features=("color", "weight"))
