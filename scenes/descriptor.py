@@ -151,8 +151,13 @@ def polygon_defects(
         return np.zeros(0), np.zeros(0), np.zeros((0, 2))
     d = d.reshape(-1, 4)
     p = pts.astype(np.float64)
-    q = np.roll(p, -1, axis=0)
-    cum = np.concatenate(([0.0], np.cumsum(p[:, 0] * q[:, 1] - q[:, 0] * p[:, 1])))
+    x, y = p[:, 0], p[:, 1]
+    # cum[i]: the shoelace sum of the outline's steps from point 0 to point i
+    # (the last step closes the outline).
+    cum = np.empty(len(p) + 1)
+    cum[0] = 0.0
+    np.cumsum(x[:-1] * y[1:] - x[1:] * y[:-1], out=cum[1:-1])
+    cum[-1] = cum[-2] + x[-1] * y[0] - x[0] * y[-1]
     s, e = d[:, 0], d[:, 1]
     run = np.where(e >= s, cum[e] - cum[s], cum[-1] - cum[s] + cum[e])
     closing = p[e, 0] * p[s, 1] - p[s, 0] * p[e, 1]

@@ -241,7 +241,15 @@ def perceive(image: np.ndarray) -> PerceivedScene:
         work = cv2.resize(bgr, size, interpolation=cv2.INTER_AREA)
         k = size[0] / w
         notes.append(f"perceived at {size[0]}x{size[1]}, reduced from {w}x{h}")
-    found = _Perceiver(work).run()
+    # One OpenCV thread: a picture's work is hundreds of calls on small boxes,
+    # where waking a thread pool costs more than the call (twice the time of a
+    # connected-components call on a 40 x 40 box).
+    threads = cv2.getNumThreads()
+    cv2.setNumThreads(1)
+    try:
+        found = _Perceiver(work).run()
+    finally:
+        cv2.setNumThreads(threads)
     notes += found.notes
     found_objects = found.objects
     if k != 1.0:
@@ -524,7 +532,7 @@ class _Roi:
         else:  # a sliver: its strongest pixels are the least blended with the paper
             d = self.contrast[self.own.astype(bool)]
             samples = self.norm[self.own.astype(bool)][d >= np.percentile(d, 75)]
-        color = np.median(samples, axis=0)
+        color = _median(samples)
         dev = np.abs(samples.astype(np.float32) - color.astype(np.float32)).max(axis=1)
         flat = max(FLAT_LEVELS, FLAT_SIGMAS * self.per.noise)
         if len(dev) < 8 or _quantile(dev, 0.9) <= flat:
@@ -559,7 +567,7 @@ class _Roi:
             inner = pure & (markers == j + 1) & (cv2.erode(m, _KERNEL, iterations=2) > 0)
             if int(inner.sum()) < MIN_PIXELS // 2:
                 continue
-            parts.append((m, np.median(norm[inner], axis=0)))
+            parts.append((m, _median(norm[inner])))
         if len(parts) < 2:
             return [(self.own, whole)]
         return parts
@@ -581,9 +589,12 @@ class _Roi:
             cv2.dilate(sum(rivals, np.zeros_like(part)), _KERNEL, iterations=2) if rivals else None
         )
         alpha = np.clip(self.contrast.astype(np.float32) / depth, 0.0, 1.0) * region
-        half = (alpha >= 0.5).astype(np.uint8)
-        n, lab, stats, _ = cv2.connectedComponentsWithStats(half, connectivity=8)
-        big = [j for j in range(1, n) if stats[j, cv2.CC_STAT_AREA] >= MIN_PIXELS // 2]
+        half = cv2.compare(alpha, 0.5, cv2.CMP_GE)
+        n, lab = cv2.connectedComponents(half, connectivity=8)
+        if n <= 2:  # one piece (or none): no sizes needed
+            return self._measure_piece(alpha, color, depth)
+        sizes = np.bincount(lab.ravel(), minlength=n)
+        big = [j for j in range(1, n) if sizes[j] >= MIN_PIXELS // 2]
         if len(big) <= 1:
             return self._measure_piece(alpha, color, depth)
         out: list[_Pending] = []
@@ -640,9 +651,9 @@ def _unalias(alpha: np.ndarray) -> np.ndarray:
     UNALIAS_SIGMA px), which puts the half-coverage line where the staircase's
     average lies. Anti-aliased outlines are traced as they are.
     """
-    half = (alpha >= 0.5).astype(np.uint8)
-    ring = int(half.sum()) - int(cv2.erode(half, _KERNEL).sum())
-    partial = int(cv2.countNonZero(((alpha > 0.15) & (alpha < 0.85)).astype(np.uint8)))
+    half = cv2.compare(alpha, 0.5, cv2.CMP_GE)
+    ring = cv2.countNonZero(half) - cv2.countNonZero(cv2.erode(half, _KERNEL))
+    partial = int(np.count_nonzero((alpha > 0.15) & (alpha < 0.85)))
     if ring <= 0 or partial >= ALIASED_SHARE * ring:
         return alpha
     return cv2.GaussianBlur(alpha, (0, 0), UNALIAS_SIGMA)
@@ -683,6 +694,24 @@ def _color_clusters(samples: np.ndarray, flat: float) -> np.ndarray:
         if _quantile(_nearest_deviation(data, centers), 0.9) <= flat:
             break
     return best
+
+
+def _median(samples: np.ndarray) -> np.ndarray:
+    """Per-column median of (n, 3) samples, as np.median(samples, axis=0) gives it.
+
+    By partial sort: np.median's own machinery costs more than the sort on
+    the few hundred samples of one shape.
+    """
+    n = len(samples)
+    k = n // 2
+    exact = not np.issubdtype(samples.dtype, np.floating)  # np.median's result type
+    if n % 2:
+        v = np.partition(samples, k, axis=0)[k]
+        return v.astype(np.float64) if exact else v
+    part = np.partition(samples, (k - 1, k), axis=0)
+    if exact:
+        return (part[k - 1].astype(np.float64) + part[k]) / 2
+    return (part[k - 1] + part[k]) / 2
 
 
 def _quantile(values: np.ndarray, q: float) -> float:
