@@ -99,6 +99,11 @@ DEFECT_PIXELS = 1.0
 #: along an edge is far wider than deep).
 DENT_PIXELS = 2.0
 NOTCH_SHARPNESS = 0.15
+#: Where a shape touches another, its outline there is a seam between two
+#: colors, which the seam's blended pixels can bite into by a pixel or two: a
+#: defect whose deepest point lies there is a notch only when deeper than this
+#: (px). A star's notch that another shape's tip pokes into stays a notch.
+CONTACT_PIXELS = 3.0
 
 
 def notch_features(
@@ -109,7 +114,8 @@ def notch_features(
     Measured on the outline simplified to within SMOOTH_PIXELS: a staircase
     or a wavy anti-aliased edge becomes straight, a notch stays. Where the
     shape touches another (`contact`, a ROI mask), its outline is the other's
-    edge: a dip whose deepest point is there is not a notch of this shape.
+    edge: a dip whose deepest point is there is a notch of this shape only when
+    deeper than CONTACT_PIXELS.
     `dent` (px) is how much more than a pixel the picture's compression may
     dent an outline (see perception.RINGING_DENT).
     """
@@ -126,7 +132,8 @@ def notch_features(
         # Deepest points back to ROI pixels: (u + 1/2) / f - 1/2.
         r = np.clip(np.rint((deepest[:, 1] + 0.5) / f - 0.5).astype(int), 0, contact.shape[0] - 1)
         c = np.clip(np.rint((deepest[:, 0] + 0.5) / f - 0.5).astype(int), 0, contact.shape[1] - 1)
-        depths = np.where(contact[r, c] > 0, 0.0, depths)
+        shallow = depths < CONTACT_PIXELS + dent
+        depths = np.where((contact[r, c] > 0) & shallow, 0.0, depths)
     hull_area = outline.hull_area
     count = notches(depths, areas, hull_area, dent)
     return float(count), float(areas.max(initial=0.0)) / hull_area
@@ -181,17 +188,33 @@ class Outline:
     mask: np.ndarray  # the upsampled coverage >= 1/2, uint8 (for splitting)
     area: float
     hull_area: float
+    # Other outlines of the same coverage as large as a shape (traced pixels,
+    # like `contour`): shapes a sub-pixel gap apart, which only the upsampled
+    # coverage separates.
+    others: tuple[np.ndarray, ...] = ()
 
 
-def trace(alpha: np.ndarray) -> Outline | None:
-    """The outer outline of a coverage map at half coverage (None if there is none)."""
+def trace(alpha: np.ndarray, separate: float = math.inf) -> Outline | None:
+    """The outer outline of a coverage map at half coverage (None if there is none).
+
+    The largest outline is the object's; other outlines of at least
+    `separate` ROI pixels are kept in `Outline.others`.
+    """
     f = OUTLINE_UPSAMPLE
     up = cv2.resize(alpha, None, fx=f, fy=f, interpolation=cv2.INTER_LINEAR)
     mask = cv2.compare(up, 0.5, cv2.CMP_GE)  # 255 where covered at least half
     contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
     if not contours:
         return None
-    c = max(contours, key=cv2.contourArea)
+    if len(contours) == 1:
+        c, others = contours[0], ()
+    else:
+        areas = [cv2.contourArea(k) for k in contours]
+        best = int(np.argmax(areas))
+        c = contours[best]
+        others = tuple(
+            k for j, k in enumerate(contours) if j != best and areas[j] >= separate * f * f
+        )
     if len(c) < 3:
         return None
     # Back to ROI pixel units: upsampled pixel u has its center at (u + 1/2) / f - 1/2.
@@ -200,7 +223,7 @@ def trace(alpha: np.ndarray) -> Outline | None:
     idx = hull.ravel()
     area = abs(cv2.contourArea(pts))
     hull_area = max(abs(cv2.contourArea(pts[idx])), 1e-9)
-    return Outline(pts, c, idx, mask, area, hull_area)
+    return Outline(pts, c, idx, mask, area, hull_area, others)
 
 
 #: The descriptor of an object without an outline (nothing to trace).

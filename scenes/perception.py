@@ -609,12 +609,24 @@ class _Roi:
         return out
 
     def _measure_piece(
-        self, alpha: np.ndarray, color: np.ndarray, depth: float, split: bool = True
+        self,
+        alpha: np.ndarray,
+        color: np.ndarray,
+        depth: float,
+        split: bool = True,
+        sever: bool = True,
     ) -> list[_Pending]:
         m = cv2.moments(alpha)
         if m["m00"] <= 0:
             return []
-        outline = trace(_unalias(alpha))
+        outline = trace(_unalias(alpha), MIN_PIXELS if sever else math.inf)
+        if outline is not None and outline.others:
+            out: list[_Pending] = []
+            for p in _outline_split(outline):
+                a = alpha * p
+                if cv2.countNonZero(cv2.compare(a, 0.5, cv2.CMP_GE)) >= MIN_PIXELS // 2:
+                    out += self._measure_piece(a, color, depth, split, sever=False)
+            return out
         dent = self.per.dent
         notch = notch_features(outline, self.contact, dent) if outline is not None else (0.0, 0.0)
         if (
@@ -625,7 +637,7 @@ class _Roi:
         ):
             parts, uncertain = _neck_split(outline)
             if len(parts) > 1:
-                out: list[_Pending] = []
+                out = []
                 for p in parts:
                     a = alpha * p
                     if cv2.countNonZero((a >= 0.5).astype(np.uint8)) >= MIN_PIXELS // 2:
@@ -776,9 +788,8 @@ def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
         lab = labels_at(NECK_UNCERTAIN * r)
         if all(lab[ky, kx] != lab[y, x] for ky, kx, _ in kept):
             uncertain = True
-    h, w = mask.shape[0] // f, mask.shape[1] // f
     if len(kept) < 2:
-        return [np.ones((h, w), np.uint8)], uncertain
+        return [np.ones((mask.shape[0] // f, mask.shape[1] // f), np.uint8)], uncertain
     # Each part's core: the region above its own split level around its maximum
     # (disjoint, since each was separate from the higher ones there); the rest
     # of the blob goes to the nearest core.
@@ -786,10 +797,40 @@ def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
     for y, x, r in kept:
         lab = labels_at(NECK_SPLIT * r)
         free[lab == lab[y, x]] = 0
+    return _parts_around(free, mask, f, [(y, x) for y, x, _ in kept]), False
+
+
+def _outline_split(outline: Outline) -> list[np.ndarray]:
+    """ROI masks of the shapes of a piece whose coverage has several outlines.
+
+    Two shapes of one color less than a pixel apart can share pixels of half
+    coverage at the pixel level (diagonally, or where the gap is narrower than
+    a pixel) while the upsampled coverage separates them: each outline is a
+    shape, and the rest of the piece goes to the nearest one.
+    """
+    f = OUTLINE_UPSAMPLE
+    free = np.full(outline.mask.shape, 255, np.uint8)
+    contours = [outline.contour, *outline.others]
+    cv2.drawContours(free, contours, -1, 0, thickness=-1)
+    seeds = [(int(c[0, 0, 1]), int(c[0, 0, 0])) for c in contours]
+    return _parts_around(free, outline.mask, f, seeds)
+
+
+def _parts_around(
+    free: np.ndarray, mask: np.ndarray, f: int, seeds: list[tuple[int, int]]
+) -> list[np.ndarray]:
+    """ROI masks (float32) of a blob split around its cores.
+
+    `free` is 0 on the cores and 255 elsewhere, `mask` the blob, both at f
+    times the ROI's resolution; `seeds` holds one (row, column) in each core.
+    Every pixel of the blob goes to the nearest core, and each part keeps the
+    faint rim around it (2 px), never another part's pixels.
+    """
+    h, w = mask.shape[0] // f, mask.shape[1] // f
     _, nearest = cv2.distanceTransformWithLabels(
         free, cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_CCOMP
     )
-    ids = [int(nearest[y, x]) for y, x, _ in kept]
+    ids = [int(nearest[y, x]) for y, x in seeds]
     # Back to ROI pixels: the upsampled pixels nearest each ROI pixel's center.
     small = nearest[f // 2 :: f, f // 2 :: f][:h, :w]
     inside = mask[f // 2 :: f, f // 2 :: f][:h, :w] > 0
@@ -799,7 +840,7 @@ def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
         grown = cv2.dilate(p, _KERNEL, iterations=2)
         others = inside & (small != j)
         parts.append((grown & (~others).astype(np.uint8)).astype(np.float32))
-    return parts, False
+    return parts
 
 
 # --- instances -----------------------------------------------------------------------
