@@ -535,7 +535,12 @@ class _Roi:
         color = _median(samples)
         dev = np.abs(samples.astype(np.float32) - color.astype(np.float32)).max(axis=1)
         flat = max(FLAT_LEVELS, FLAT_SIGMAS * self.per.noise)
-        if len(dev) < 8 or _quantile(dev, 0.9) <= flat:
+        # Flat: nearly all of the interior is within `flat` of its median, and
+        # what is not is too little to be a shape of another color touching
+        # this one (fewer samples than _color_clusters keeps as a color).
+        n = len(dev)
+        few = max(MIN_PIXELS, COLOR_PART_SHARE * min(n, 200)) * max(1.0, n / _CLUSTER_SAMPLES)
+        if n < 8 or (_quantile(dev, 0.9) <= flat and np.count_nonzero(dev > flat) < few):
             return [(self.own, color)], False
         clusters = _color_clusters(samples, flat)
         textured = float(np.median(_nearest_deviation(samples, clusters))) > TEXTURE_LEVELS
@@ -671,6 +676,10 @@ def _unalias(alpha: np.ndarray) -> np.ndarray:
     return cv2.GaussianBlur(alpha, (0, 0), UNALIAS_SIGMA)
 
 
+#: Colors are clustered on at most this many of a blob's interior samples.
+_CLUSTER_SAMPLES = 3000
+
+
 def _color_clusters(samples: np.ndarray, flat: float) -> np.ndarray:
     """Distinct colors among a blob's interior samples (BGR rows), largest first.
 
@@ -681,9 +690,9 @@ def _color_clusters(samples: np.ndarray, flat: float) -> np.ndarray:
     """
     data = samples.reshape(-1, 3).astype(np.float32)
     weight = 1.0
-    if len(data) > 3000:
-        weight = len(data) / 3000
-        data = data[np.linspace(0, len(data) - 1, 3000).astype(int)]
+    if len(data) > _CLUSTER_SAMPLES:
+        weight = len(data) / _CLUSTER_SAMPLES
+        data = data[np.linspace(0, len(data) - 1, _CLUSTER_SAMPLES).astype(int)]
     best = np.median(data, axis=0)[None]
     criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 20, 0.5)
     least = max(MIN_PIXELS / weight, COLOR_PART_SHARE * min(len(data), 200))
