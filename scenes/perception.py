@@ -684,7 +684,8 @@ def _color_clusters(samples: np.ndarray, flat: float) -> np.ndarray:
     """Distinct colors among a blob's interior samples (BGR rows), largest first.
 
     k-means with k = 2, 3, ... until every sample is within `flat` of a
-    center (90th percentile), keeping clusters of at least MIN_PIXELS samples
+    center (90th percentile, and fewer strays than a color's least samples),
+    keeping clusters of at least MIN_PIXELS samples
     (and COLOR_PART_SHARE of a small blob) that lie DISTINCT_COLORS apart in
     CIELAB: closer ones are one color with shading, JPEG blocks or a seam.
     """
@@ -712,8 +713,9 @@ def _color_clusters(samples: np.ndarray, flat: float) -> np.ndarray:
                 keep.append(c)
         if len(keep) > len(best):
             best = np.array(keep)
-        if _quantile(_nearest_deviation(data, centers), 0.9) <= flat:
-            break
+        near = _nearest_deviation(data, centers)
+        if _quantile(near, 0.9) <= flat and np.count_nonzero(near > flat) < least:
+            break  # what no center explains is too little to be another color
     return best
 
 
