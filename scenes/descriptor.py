@@ -339,7 +339,7 @@ def _deepest(outline: Outline) -> float:
     except cv2.error:  # hull indices not monotonic: an outline that touches itself
         depths = defect_depths(outline.points, outline.hull_idx)
         return float(depths.max()) if depths.size else 0.0
-    if d is None:
+    if d is None or not d.size:  # a convex outline: OpenCV gives no defects, or none of them
         return 0.0
     return float(d.reshape(-1, 4)[:, 3].max()) / (256.0 * OUTLINE_UPSAMPLE)
 
