@@ -540,9 +540,11 @@ class _Roi:
         # this one (fewer samples than _color_clusters keeps as a color).
         n = len(dev)
         few = max(MIN_PIXELS, COLOR_PART_SHARE * min(n, 200)) * max(1.0, n / _CLUSTER_SAMPLES)
+        if self.per.dent:
+            few = math.inf  # a ringing picture's interiors stray by its blocks: 90% rule only
         if n < 8 or (_quantile(dev, 0.9) <= flat and np.count_nonzero(dev > flat) < few):
             return [(self.own, color)], False
-        clusters = _color_clusters(samples, flat)
+        clusters = _color_clusters(samples, flat, strays=not self.per.dent)
         textured = float(np.median(_nearest_deviation(samples, clusters))) > TEXTURE_LEVELS
         if len(clusters) < 2:
             return [(self.own, color)], textured
@@ -680,7 +682,7 @@ def _unalias(alpha: np.ndarray) -> np.ndarray:
 _CLUSTER_SAMPLES = 3000
 
 
-def _color_clusters(samples: np.ndarray, flat: float) -> np.ndarray:
+def _color_clusters(samples: np.ndarray, flat: float, strays: bool = True) -> np.ndarray:
     """Distinct colors among a blob's interior samples (BGR rows), largest first.
 
     k-means with k = 2, 3, ... until every sample is within `flat` of a
@@ -714,7 +716,7 @@ def _color_clusters(samples: np.ndarray, flat: float) -> np.ndarray:
         if len(keep) > len(best):
             best = np.array(keep)
         near = _nearest_deviation(data, centers)
-        if _quantile(near, 0.9) <= flat and np.count_nonzero(near > flat) < least:
+        if _quantile(near, 0.9) <= flat and (not strays or np.count_nonzero(near > flat) < least):
             break  # what no center explains is too little to be another color
     return best
 
