@@ -48,7 +48,7 @@ from curiobot.scenes.descriptor import (
     OUTLINE_UPSAMPLE,
     SHAPE_FEATURES,
     Outline,
-    describe,
+    describe_all,
     notch_features,
     trace,
 )
@@ -241,7 +241,15 @@ def perceive(image: np.ndarray) -> PerceivedScene:
         work = cv2.resize(bgr, size, interpolation=cv2.INTER_AREA)
         k = size[0] / w
         notes.append(f"perceived at {size[0]}x{size[1]}, reduced from {w}x{h}")
-    found = _Perceiver(work).run()
+    # One OpenCV thread: a picture's work is hundreds of calls on small boxes,
+    # where waking a thread pool costs more than the call (twice the time of a
+    # connected-components call on a 40 x 40 box).
+    threads = cv2.getNumThreads()
+    cv2.setNumThreads(1)
+    try:
+        found = _Perceiver(work).run()
+    finally:
+        cv2.setNumThreads(threads)
     notes += found.notes
     found_objects = found.objects
     if k != 1.0:
@@ -318,6 +326,22 @@ class _Measured:
 
 
 @dataclass(frozen=True, slots=True)
+class _Pending:
+    """One object's measurements before its descriptor (computed for all objects at once)."""
+
+    x: float
+    y: float
+    bgr: tuple[float, float, float]
+    outline: Outline | None
+    moments: dict[str, float]
+    cx: float  # the centroid in its ROI's pixels (the outline's frame)
+    cy: float
+    notch: tuple[float, float]
+    area: float
+    uncertain: bool
+
+
+@dataclass(frozen=True, slots=True)
 class _Found:
     objects: list[_Measured]
     notes: list[str]
@@ -377,7 +401,7 @@ class _Perceiver:
         # JPEG's blocks move an outline by up to about a block times the
         # ringing's share of a strong edge's contrast: notches must be deeper.
         self.dent = RINGING_DENT * ringing / STRONG_LEVELS
-        objects: list[_Measured] = []
+        objects: list[_Pending] = []
         specks = 0
         textured = 0.0
         fg = 0.0
@@ -427,7 +451,12 @@ class _Perceiver:
         if not objects:
             plain = "all white" if min(self.bg.reference) >= 254.5 else "all one color"
             raise SceneError(f"the image has no objects (it is empty or {plain})")
-        return _Found(objects, [])
+        descs = describe_all([(t.outline, t.moments, t.cx, t.cy, t.notch) for t in objects])
+        measured = [
+            _Measured(t.x, t.y, t.bgr, d, t.area, t.uncertain)
+            for t, d in zip(objects, descs, strict=True)
+        ]
+        return _Found(measured, [])
 
     def _ringing(self) -> tuple[float, np.ndarray | None]:
         """How strong the ringing beside strong edges is (levels), and where it can be.
@@ -455,7 +484,7 @@ class _Perceiver:
 
     # -- one component -------------------------------------------------------------
 
-    def _component(self, k: int, stat: np.ndarray) -> tuple[list[_Measured], bool]:
+    def _component(self, k: int, stat: np.ndarray) -> tuple[list[_Pending], bool]:
         """The objects of component k, and whether its interior is textured."""
         x0 = max(int(stat[cv2.CC_STAT_LEFT]) - 3, 0)
         y0 = max(int(stat[cv2.CC_STAT_TOP]) - 3, 0)
@@ -463,7 +492,7 @@ class _Perceiver:
         y1 = min(int(stat[cv2.CC_STAT_TOP] + stat[cv2.CC_STAT_HEIGHT]) + 3, self.h)
         roi = _Roi(self, k, x0, y0, x1, y1)
         parts, textured = roi.color_parts()
-        out: list[_Measured] = []
+        out: list[_Pending] = []
         for part_mask, color in parts:
             out += roi.objects_of(part_mask, color, [p for p, _ in parts if p is not part_mask])
         return out, textured
@@ -503,12 +532,19 @@ class _Roi:
         else:  # a sliver: its strongest pixels are the least blended with the paper
             d = self.contrast[self.own.astype(bool)]
             samples = self.norm[self.own.astype(bool)][d >= np.percentile(d, 75)]
-        color = np.median(samples, axis=0)
+        color = _median(samples)
         dev = np.abs(samples.astype(np.float32) - color.astype(np.float32)).max(axis=1)
         flat = max(FLAT_LEVELS, FLAT_SIGMAS * self.per.noise)
-        if len(dev) < 8 or _quantile(dev, 0.9) <= flat:
+        # Flat: nearly all of the interior is within `flat` of its median, and
+        # what is not is too little to be a shape of another color touching
+        # this one (fewer samples than _color_clusters keeps as a color).
+        n = len(dev)
+        few = max(MIN_PIXELS, COLOR_PART_SHARE * min(n, 200)) * max(1.0, n / _CLUSTER_SAMPLES)
+        if self.per.dent:
+            few = math.inf  # a ringing picture's interiors stray by its blocks: 90% rule only
+        if n < 8 or (_quantile(dev, 0.9) <= flat and np.count_nonzero(dev > flat) < few):
             return [(self.own, color)], False
-        clusters = _color_clusters(samples, flat)
+        clusters = _color_clusters(samples, flat, strays=not self.per.dent)
         textured = float(np.median(_nearest_deviation(samples, clusters))) > TEXTURE_LEVELS
         if len(clusters) < 2:
             return [(self.own, color)], textured
@@ -538,14 +574,14 @@ class _Roi:
             inner = pure & (markers == j + 1) & (cv2.erode(m, _KERNEL, iterations=2) > 0)
             if int(inner.sum()) < MIN_PIXELS // 2:
                 continue
-            parts.append((m, np.median(norm[inner], axis=0)))
+            parts.append((m, _median(norm[inner])))
         if len(parts) < 2:
             return [(self.own, whole)]
         return parts
 
     def objects_of(
         self, part: np.ndarray, color: np.ndarray, rivals: list[np.ndarray]
-    ) -> list[_Measured]:
+    ) -> list[_Pending]:
         """The objects of one color part: its pieces at half coverage, split at necks."""
         per = self.per
         depth = float(np.abs(color.astype(np.float32) - per.ref).max())
@@ -560,12 +596,15 @@ class _Roi:
             cv2.dilate(sum(rivals, np.zeros_like(part)), _KERNEL, iterations=2) if rivals else None
         )
         alpha = np.clip(self.contrast.astype(np.float32) / depth, 0.0, 1.0) * region
-        half = (alpha >= 0.5).astype(np.uint8)
-        n, lab, stats, _ = cv2.connectedComponentsWithStats(half, connectivity=8)
-        big = [j for j in range(1, n) if stats[j, cv2.CC_STAT_AREA] >= MIN_PIXELS // 2]
+        half = cv2.compare(alpha, 0.5, cv2.CMP_GE)
+        n, lab = cv2.connectedComponents(half, connectivity=8)
+        if n <= 2:  # one piece (or none): no sizes needed
+            return self._measure_piece(alpha, color, depth)
+        sizes = np.bincount(lab.ravel(), minlength=n)
+        big = [j for j in range(1, n) if sizes[j] >= MIN_PIXELS // 2]
         if len(big) <= 1:
             return self._measure_piece(alpha, color, depth)
-        out: list[_Measured] = []
+        out: list[_Pending] = []
         for j in big:
             piece = (lab == j).astype(np.uint8)
             rest = ((lab != j) & (lab != 0)).astype(np.uint8)
@@ -577,12 +616,24 @@ class _Roi:
         return out
 
     def _measure_piece(
-        self, alpha: np.ndarray, color: np.ndarray, depth: float, split: bool = True
-    ) -> list[_Measured]:
+        self,
+        alpha: np.ndarray,
+        color: np.ndarray,
+        depth: float,
+        split: bool = True,
+        sever: bool = True,
+    ) -> list[_Pending]:
         m = cv2.moments(alpha)
         if m["m00"] <= 0:
             return []
-        outline = trace(_unalias(alpha))
+        outline = trace(_unalias(alpha), MIN_PIXELS if sever else math.inf)
+        if outline is not None and outline.others:
+            out: list[_Pending] = []
+            for p in _outline_split(outline):
+                a = alpha * p
+                if cv2.countNonZero(cv2.compare(a, 0.5, cv2.CMP_GE)) >= MIN_PIXELS // 2:
+                    out += self._measure_piece(a, color, depth, split, sever=False)
+            return out
         dent = self.per.dent
         notch = notch_features(outline, self.contact, dent) if outline is not None else (0.0, 0.0)
         if (
@@ -593,7 +644,7 @@ class _Roi:
         ):
             parts, uncertain = _neck_split(outline)
             if len(parts) > 1:
-                out: list[_Measured] = []
+                out = []
                 for p in parts:
                     a = alpha * p
                     if cv2.countNonZero((a >= 0.5).astype(np.uint8)) >= MIN_PIXELS // 2:
@@ -604,9 +655,9 @@ class _Roi:
         if m["m00"] < MIN_PIXELS / 2:
             return []
         cx, cy = m["m10"] / m["m00"], m["m01"] / m["m00"]
-        desc = describe(outline, m, cx, cy, notch)
         bgr = (float(color[0]), float(color[1]), float(color[2]))
-        return [_Measured(cx + self.x0, cy + self.y0, bgr, desc, float(m["m00"]), uncertain)]
+        x, y = cx + self.x0, cy + self.y0
+        return [_Pending(x, y, bgr, outline, m, cx, cy, notch, float(m["m00"]), uncertain)]
 
 
 def _unalias(alpha: np.ndarray) -> np.ndarray:
@@ -619,27 +670,32 @@ def _unalias(alpha: np.ndarray) -> np.ndarray:
     UNALIAS_SIGMA px), which puts the half-coverage line where the staircase's
     average lies. Anti-aliased outlines are traced as they are.
     """
-    half = (alpha >= 0.5).astype(np.uint8)
-    ring = int(half.sum()) - int(cv2.erode(half, _KERNEL).sum())
-    partial = int(cv2.countNonZero(((alpha > 0.15) & (alpha < 0.85)).astype(np.uint8)))
+    half = cv2.compare(alpha, 0.5, cv2.CMP_GE)
+    ring = cv2.countNonZero(half) - cv2.countNonZero(cv2.erode(half, _KERNEL))
+    partial = int(np.count_nonzero((alpha > 0.15) & (alpha < 0.85)))
     if ring <= 0 or partial >= ALIASED_SHARE * ring:
         return alpha
     return cv2.GaussianBlur(alpha, (0, 0), UNALIAS_SIGMA)
 
 
-def _color_clusters(samples: np.ndarray, flat: float) -> np.ndarray:
+#: Colors are clustered on at most this many of a blob's interior samples.
+_CLUSTER_SAMPLES = 3000
+
+
+def _color_clusters(samples: np.ndarray, flat: float, strays: bool = True) -> np.ndarray:
     """Distinct colors among a blob's interior samples (BGR rows), largest first.
 
     k-means with k = 2, 3, ... until every sample is within `flat` of a
-    center (90th percentile), keeping clusters of at least MIN_PIXELS samples
+    center (90th percentile, and fewer strays than a color's least samples),
+    keeping clusters of at least MIN_PIXELS samples
     (and COLOR_PART_SHARE of a small blob) that lie DISTINCT_COLORS apart in
     CIELAB: closer ones are one color with shading, JPEG blocks or a seam.
     """
     data = samples.reshape(-1, 3).astype(np.float32)
     weight = 1.0
-    if len(data) > 3000:
-        weight = len(data) / 3000
-        data = data[np.linspace(0, len(data) - 1, 3000).astype(int)]
+    if len(data) > _CLUSTER_SAMPLES:
+        weight = len(data) / _CLUSTER_SAMPLES
+        data = data[np.linspace(0, len(data) - 1, _CLUSTER_SAMPLES).astype(int)]
     best = np.median(data, axis=0)[None]
     criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 20, 0.5)
     least = max(MIN_PIXELS / weight, COLOR_PART_SHARE * min(len(data), 200))
@@ -659,9 +715,28 @@ def _color_clusters(samples: np.ndarray, flat: float) -> np.ndarray:
                 keep.append(c)
         if len(keep) > len(best):
             best = np.array(keep)
-        if _quantile(_nearest_deviation(data, centers), 0.9) <= flat:
-            break
+        near = _nearest_deviation(data, centers)
+        if _quantile(near, 0.9) <= flat and (not strays or np.count_nonzero(near > flat) < least):
+            break  # what no center explains is too little to be another color
     return best
+
+
+def _median(samples: np.ndarray) -> np.ndarray:
+    """Per-column median of (n, 3) samples, as np.median(samples, axis=0) gives it.
+
+    By partial sort: np.median's own machinery costs more than the sort on
+    the few hundred samples of one shape.
+    """
+    n = len(samples)
+    k = n // 2
+    exact = not np.issubdtype(samples.dtype, np.floating)  # np.median's result type
+    if n % 2:
+        v = np.partition(samples, k, axis=0)[k]
+        return v.astype(np.float64) if exact else v
+    part = np.partition(samples, (k - 1, k), axis=0)
+    if exact:
+        return (part[k - 1].astype(np.float64) + part[k]) / 2
+    return (part[k - 1] + part[k]) / 2
 
 
 def _quantile(values: np.ndarray, q: float) -> float:
@@ -726,9 +801,8 @@ def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
         lab = labels_at(NECK_UNCERTAIN * r)
         if all(lab[ky, kx] != lab[y, x] for ky, kx, _ in kept):
             uncertain = True
-    h, w = mask.shape[0] // f, mask.shape[1] // f
     if len(kept) < 2:
-        return [np.ones((h, w), np.uint8)], uncertain
+        return [np.ones((mask.shape[0] // f, mask.shape[1] // f), np.uint8)], uncertain
     # Each part's core: the region above its own split level around its maximum
     # (disjoint, since each was separate from the higher ones there); the rest
     # of the blob goes to the nearest core.
@@ -736,10 +810,40 @@ def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
     for y, x, r in kept:
         lab = labels_at(NECK_SPLIT * r)
         free[lab == lab[y, x]] = 0
+    return _parts_around(free, mask, f, [(y, x) for y, x, _ in kept]), False
+
+
+def _outline_split(outline: Outline) -> list[np.ndarray]:
+    """ROI masks of the shapes of a piece whose coverage has several outlines.
+
+    Two shapes of one color less than a pixel apart can share pixels of half
+    coverage at the pixel level (diagonally, or where the gap is narrower than
+    a pixel) while the upsampled coverage separates them: each outline is a
+    shape, and the rest of the piece goes to the nearest one.
+    """
+    f = OUTLINE_UPSAMPLE
+    free = np.full(outline.mask.shape, 255, np.uint8)
+    contours = [outline.contour, *outline.others]
+    cv2.drawContours(free, contours, -1, 0, thickness=-1)
+    seeds = [(int(c[0, 0, 1]), int(c[0, 0, 0])) for c in contours]
+    return _parts_around(free, outline.mask, f, seeds)
+
+
+def _parts_around(
+    free: np.ndarray, mask: np.ndarray, f: int, seeds: list[tuple[int, int]]
+) -> list[np.ndarray]:
+    """ROI masks (float32) of a blob split around its cores.
+
+    `free` is 0 on the cores and 255 elsewhere, `mask` the blob, both at f
+    times the ROI's resolution; `seeds` holds one (row, column) in each core.
+    Every pixel of the blob goes to the nearest core, and each part keeps the
+    faint rim around it (2 px), never another part's pixels.
+    """
+    h, w = mask.shape[0] // f, mask.shape[1] // f
     _, nearest = cv2.distanceTransformWithLabels(
         free, cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_CCOMP
     )
-    ids = [int(nearest[y, x]) for y, x, _ in kept]
+    ids = [int(nearest[y, x]) for y, x in seeds]
     # Back to ROI pixels: the upsampled pixels nearest each ROI pixel's center.
     small = nearest[f // 2 :: f, f // 2 :: f][:h, :w]
     inside = mask[f // 2 :: f, f // 2 :: f][:h, :w] > 0
@@ -749,7 +853,7 @@ def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
         grown = cv2.dilate(p, _KERNEL, iterations=2)
         others = inside & (small != j)
         parts.append((grown & (~others).astype(np.uint8)).astype(np.float32))
-    return parts, False
+    return parts
 
 
 # --- instances -----------------------------------------------------------------------
