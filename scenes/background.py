@@ -141,7 +141,9 @@ def estimate(bgr: np.ndarray) -> Background:
         limit = max(INLIER_LEVELS / 3, 4.0 * spread)
         inliers = (err <= limit).reshape(gh, gw)
         if inliers.sum() < 6:
-            inliers = (err <= np.partition(err, 5)[5]).reshape(gh, gw)
+            # Keep the six best-fitting blocks (all of them on a tiny picture).
+            k = min(5, err.size - 1)
+            inliers = (err <= np.partition(err, k)[k]).reshape(gh, gw)
     field = fitted.reshape(gh, gw, 3).astype(np.float32)
     # What the quadratic misses (a spot of light), smoothed over neighbouring background blocks.
     m = inliers.astype(np.float32)
