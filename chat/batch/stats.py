@@ -10,14 +10,25 @@ knowledge, never on the strategy or on the rest of the batch, so AUCs of
 different strategies on the same scene compare directly. A strategy that
 learns fast in the intermediate stages (the paper's Fig. 4 claim) has the
 higher AUC even when two strategies end at the same total.
+
+Paired tests (`paired_tests`): Wilcoxon signed-rank on the questions of two
+strategies over the same scenes, with the matched-pairs rank-biserial
+correlation as the effect size and Holm's step-down correction over the pairs
+of strategies (the family: all pairs in one column of the table, pooled or one
+size). Bootstrap 95% confidence intervals (`confidence_intervals`, BCa,
+`scipy.stats.bootstrap`) for each strategy's mean questions and mean
+questions / bound, seeded from the group's name so that the same runs always
+give the same interval.
 """
 
 from __future__ import annotations
 
 import math
+import warnings
 from collections.abc import Iterable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from itertools import combinations
+from zlib import crc32
 
 import numpy as np
 
@@ -116,7 +127,10 @@ class PairedTest:
 
     `p_value` is two-sided; None when there are too few pairs to test, and 1.0
     when every pair is equal (no difference to detect). `mean_diff` is
-    mean(a - b): negative means `a` asks fewer questions.
+    mean(a - b): negative means `a` asks fewer questions. `effect` is the
+    matched-pairs rank-biserial correlation of a - b (see `rank_biserial`).
+    `p_holm` is `p_value` adjusted by Holm's method over the family of tests
+    it was run with (`paired_tests`); a test run on its own is its own family.
     """
 
     a: str
@@ -127,10 +141,14 @@ class PairedTest:
     a_fewer: int
     b_fewer: int
     p_value: float | None
+    effect: float | None = None
+    p_holm: float | None = None
 
     @property
     def significant(self) -> bool:
-        return self.p_value is not None and self.p_value < 0.05
+        """Significant at 0.05 after the correction for multiple comparisons."""
+        p = self.p_value if self.p_holm is None else self.p_holm
+        return p is not None and p < 0.05
 
 
 def paired_questions(
@@ -182,13 +200,56 @@ def paired_test(
         a_fewer=int(np.sum(diff < 0)),
         b_fewer=int(np.sum(diff > 0)),
         p_value=p,
+        effect=rank_biserial(diff),
+        p_holm=p,
     )
+
+
+def rank_biserial(diff: np.ndarray) -> float | None:
+    """Matched-pairs rank-biserial correlation of the differences a - b.
+
+    (R+ - R-) / (R+ + R-), with R+ and R- the summed ranks of |a - b| over the
+    positive and the negative differences; zero differences are left out, as
+    the Wilcoxon test (zero_method="wilcox") leaves them. -1: a asks fewer
+    questions on every scene that differs; +1: b does; 0: no tendency.
+    None when no pair differs.
+    """
+    from scipy.stats import rankdata
+
+    d = np.asarray(diff, dtype=float)
+    d = d[d != 0]
+    if len(d) == 0:
+        return None
+    ranks = rankdata(np.abs(d))
+    total = float(ranks.sum())
+    return float((ranks[d > 0].sum() - ranks[d < 0].sum()) / total)
+
+
+def holm(p_values: Sequence[float | None]) -> list[float | None]:
+    """Holm's step-down adjustment of a family of p-values (None: not tested, left out).
+
+    The k-th smallest of m p-values is multiplied by m - k + 1, capped at 1,
+    and made monotone (never below the adjusted p-value before it). It
+    controls the family-wise error rate under any dependence between the tests.
+    """
+    tested = sorted((p, i) for i, p in enumerate(p_values) if p is not None)
+    m = len(tested)
+    out: list[float | None] = [None] * len(p_values)
+    running = 0.0
+    for k, (p, i) in enumerate(tested):
+        running = max(running, min(1.0, (m - k) * p))
+        out[i] = running
+    return out
 
 
 def paired_tests(
     runs: Sequence[RunResult], strategies: Sequence[str], *, per_size: bool = True
 ) -> list[PairedTest]:
-    """Every pair of strategies, pooled over sizes and, when asked, for each size."""
+    """Every pair of strategies, pooled over sizes and, when asked, for each size.
+
+    Holm's correction is applied within each family: the pooled tests of all
+    pairs form one, the tests of all pairs at one size another.
+    """
     sizes = sorted({r.objects for r in runs})
     present = [s for s in strategies if any(r.strategy == s for r in runs)]
     out: list[PairedTest] = []
@@ -196,6 +257,101 @@ def paired_tests(
         out.append(paired_test(runs, a, b))
         if per_size and len(sizes) > 1:
             out.extend(paired_test(runs, a, b, m) for m in sizes)
+    families: dict[int | None, list[int]] = {}
+    for k, t in enumerate(out):
+        families.setdefault(t.objects, []).append(k)
+    for members in families.values():
+        adjusted = holm([out[k].p_value for k in members])
+        for k, p in zip(members, adjusted, strict=True):
+            out[k] = replace(out[k], p_holm=p)
+    return out
+
+
+# --------------------------------------------------------------------------- bootstrap
+
+#: Resamples per bootstrap interval (scipy's default), and the level.
+BOOTSTRAP_RESAMPLES = 9999
+CONFIDENCE = 0.95
+
+
+@dataclass(frozen=True, slots=True)
+class Interval:
+    """A statistic and its bootstrap confidence interval over `n` values."""
+
+    value: float
+    low: float
+    high: float
+    n: int
+
+
+@dataclass(frozen=True, slots=True)
+class GroupIntervals:
+    """95% bootstrap intervals for one strategy on one size: questions, and questions / bound.
+
+    `ratio` is over the complete runs with a positive bound (as the table's
+    xLB); None when there are none.
+    """
+
+    strategy: str
+    objects: int
+    questions: Interval | None
+    ratio: Interval | None
+
+
+def bootstrap_mean(values: Sequence[float], seed: int) -> Interval | None:
+    """The mean and its BCa 95% interval (scipy.stats.bootstrap); None for no values.
+
+    Constant values (or a single one) have no spread: the interval is the value
+    itself. Should BCa fail on a degenerate sample, the percentile interval
+    stands in.
+    """
+    x = np.asarray(values, dtype=float)
+    if len(x) == 0:
+        return None
+    mean = float(x.mean())
+    if len(x) < 2 or float(np.ptp(x)) == 0.0:
+        return Interval(mean, mean, mean, len(x))
+    from scipy.stats import bootstrap
+
+    # batch: a 10,000-scene sweep would otherwise resample 10^4 x 10^4 values at once.
+    batch = max(1, min(BOOTSTRAP_RESAMPLES, 2_000_000 // len(x)))
+    low = high = math.nan
+    for method in ("BCa", "percentile"):
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")  # DegenerateDataWarning: handled just below
+            res = bootstrap(
+                (x,), np.mean, n_resamples=BOOTSTRAP_RESAMPLES, batch=batch,
+                confidence_level=CONFIDENCE, method=method, vectorized=True,
+                rng=np.random.default_rng(seed),
+            )  # fmt: skip
+        low, high = float(res.confidence_interval.low), float(res.confidence_interval.high)
+        if not (math.isnan(low) or math.isnan(high)):
+            break
+    return Interval(mean, low, high, len(x))
+
+
+def _seed(*parts: object) -> int:
+    """A seed from the group's name alone: the same runs give the same interval anywhere."""
+    return crc32(repr(parts).encode("utf-8"))
+
+
+def confidence_intervals(
+    runs: Iterable[RunResult], strategies: Sequence[str]
+) -> list[GroupIntervals]:
+    """Bootstrap intervals per (strategy, size), in the table's order."""
+    out: list[GroupIntervals] = []
+    for (strategy, objects), group in by_group(runs, strategies).items():
+        ordered = sorted(group, key=lambda r: (r.scene, r.scene_seed))
+        questions = [float(r.questions) for r in ordered]
+        ratios = [x for x in (r.ratio for r in ordered) if x is not None]
+        out.append(
+            GroupIntervals(
+                strategy,
+                objects,
+                bootstrap_mean(questions, _seed(strategy, objects, "questions")),
+                bootstrap_mean(ratios, _seed(strategy, objects, "ratio")),
+            )
+        )
     return out
 
 

@@ -10,7 +10,13 @@ from collections.abc import Sequence
 
 from rich.table import Table
 
-from curiobot.chat.batch.stats import GroupStats, PairedTest
+from curiobot.chat.batch.stats import (
+    BOOTSTRAP_RESAMPLES,
+    GroupIntervals,
+    GroupStats,
+    Interval,
+    PairedTest,
+)
 
 
 def _fmt(value: float | None, digits: int = 1) -> str:
@@ -70,37 +76,109 @@ def results_table(
     return table
 
 
+#: Printed under the paired tests, and under them in summary.md.
+PAIRED_LEGEND = (
+    "Wilcoxon signed-rank tests on the questions of a and b over the same scenes; "
+    "mean a-b < 0: a asks fewer. r: matched-pairs rank-biserial correlation of a - b "
+    "(-1: a fewer on every scene that differs, +1: b fewer). p: two-sided, Holm-adjusted "
+    "over all pairs in the same column (pooled, or one size). Per size: p (r)."
+)
+
+
 def _p(t: PairedTest | None) -> str:
-    if t is None or t.p_value is None:
+    """The Holm-adjusted p-value of a test, as the tables show it."""
+    if t is None or t.p_holm is None:
         return "-"
-    return f"{t.p_value:.2g}" if t.p_value >= 1e-4 else "<1e-4"
+    return f"{t.p_holm:.2g}" if t.p_holm >= 1e-4 else "<1e-4"
 
 
-def paired_table(tests: Sequence[PairedTest]) -> Table:
-    """One row per pair of strategies: pooled figures, then the p-value per size."""
+def _r(t: PairedTest | None) -> str:
+    return "-" if t is None or t.effect is None else f"{t.effect:+.2f}"
+
+
+def _p_r(t: PairedTest | None) -> str:
+    return "-" if t is None else f"{_p(t)} ({_r(t)})"
+
+
+def _paired_rows(tests: Sequence[PairedTest]) -> tuple[list[int], list[list[str]]]:
+    """(sizes, cells): one row per pair of strategies, pooled figures then p (r) per size."""
     sizes = sorted({t.objects for t in tests if t.objects is not None})
-    table = Table(
-        title="Paired Wilcoxon signed-rank tests on questions (same scenes)", title_justify="left"
-    )
-    for name in ("a", "b", "pairs", "mean a-b", "a fewer", "b fewer", "p"):
-        table.add_column(name, justify="left" if name in ("a", "b") else "right", no_wrap=True)
-    for m in sizes:
-        table.add_column(f"p {m}", justify="right", no_wrap=True)
-    pooled = [t for t in tests if t.objects is None]
-    for t in pooled:
+    rows = []
+    for t in (t for t in tests if t.objects is None):
         per_size = {
             u.objects: u for u in tests if u.objects is not None and (u.a, u.b) == (t.a, t.b)
         }
-        table.add_row(
-            t.a,
-            t.b,
-            str(t.pairs),
-            f"{t.mean_diff:+.2f}",
-            str(t.a_fewer),
-            str(t.b_fewer),
-            _p(t),
-            *(_p(per_size.get(m)) for m in sizes),
+        rows.append(
+            [
+                t.a,
+                t.b,
+                str(t.pairs),
+                f"{t.mean_diff:+.2f}",
+                str(t.a_fewer),
+                str(t.b_fewer),
+                _r(t),
+                _p(t),
+                *(_p_r(per_size.get(m)) for m in sizes),
+            ]
         )
+    return sizes, rows
+
+
+_PAIRED_HEAD = ("a", "b", "pairs", "mean a-b", "a fewer", "b fewer", "r", "p")
+
+
+def paired_table(tests: Sequence[PairedTest]) -> Table:
+    """One row per pair of strategies: pooled figures, then p (r) per size."""
+    sizes, rows = _paired_rows(tests)
+    table = Table(
+        title="Paired Wilcoxon signed-rank tests on questions (same scenes)", title_justify="left"
+    )
+    for name in _PAIRED_HEAD:
+        table.add_column(name, justify="left" if name in ("a", "b") else "right", no_wrap=True)
+    for m in sizes:
+        table.add_column(f"p {m} (r)", justify="right", no_wrap=True)
+    for row in rows:
+        table.add_row(*row)
+    return table
+
+
+#: The title of the confidence-interval table (terminal and summary.md).
+CI_TITLE = (
+    f"Bootstrap 95% confidence intervals (BCa, {BOOTSTRAP_RESAMPLES:,} resamples over the "
+    "runs): mean questions, and mean questions / bound over the complete runs"
+)
+
+
+def _ci(iv: Interval | None, digits: int) -> tuple[str, str]:
+    if iv is None:
+        return "-", "-"
+    return f"{iv.value:.{digits}f}", f"[{iv.low:.{digits}f}, {iv.high:.{digits}f}]"
+
+
+def _ci_rows(rows: Sequence[GroupIntervals]) -> list[list[str]]:
+    out = []
+    for g in rows:
+        mean, mean_ci = _ci(g.questions, 2)
+        ratio, ratio_ci = _ci(g.ratio, 3)
+        n = "0" if g.questions is None else str(g.questions.n)
+        out.append([g.strategy, str(g.objects), n, mean, mean_ci, ratio, ratio_ci])
+    return out
+
+
+_CI_HEAD = ("strategy", "N", "runs", "mean", "95% CI", "xLB", "95% CI ")
+
+
+def intervals_table(rows: Sequence[GroupIntervals]) -> Table:
+    table = Table(title=CI_TITLE, title_justify="left")
+    for name in _CI_HEAD:
+        table.add_column(name.strip(), justify="left" if name == "strategy" else "right",
+                         no_wrap=True)  # fmt: skip
+    last: int | None = None
+    for g, cells in zip(rows, _ci_rows(rows), strict=True):
+        if last is not None and g.objects != last:
+            table.add_section()
+        last = g.objects
+        table.add_row(*cells)
     return table
 
 
@@ -125,20 +203,21 @@ def markdown_results(rows: Sequence[GroupStats]) -> str:
     return "\n".join(lines) + "\n"
 
 
-def markdown_paired(tests: Sequence[PairedTest]) -> str:
-    """The paired tests (pooled over sizes, then p per size) as GitHub markdown."""
-    sizes = sorted({t.objects for t in tests if t.objects is not None})
-    head = "| a | b | pairs | mean a-b | a fewer | b fewer | p |" + "".join(
-        f" p {m} |" for m in sizes
-    )
-    lines = [head, "|---|---|--:|--:|--:|--:|--:|" + "--:|" * len(sizes)]
-    for t in (t for t in tests if t.objects is None):
-        per_size = {
-            u.objects: u for u in tests if u.objects is not None and (u.a, u.b) == (t.a, t.b)
-        }
-        cells = [_p(per_size.get(m)) for m in sizes]
-        lines.append(
-            f"| {t.a} | {t.b} | {t.pairs} | {t.mean_diff:+.2f} | {t.a_fewer} | {t.b_fewer} "
-            f"| {_p(t)} |" + "".join(f" {c} |" for c in cells)
-        )
+def _markdown(head: Sequence[str], align: Sequence[str], rows: Sequence[Sequence[str]]) -> str:
+    lines = ["| " + " | ".join(head) + " |", "|" + "|".join(align) + "|"]
+    lines += ["| " + " | ".join(row) + " |" for row in rows]
     return "\n".join(lines) + "\n"
+
+
+def markdown_paired(tests: Sequence[PairedTest]) -> str:
+    """The paired tests (pooled over sizes, then p (r) per size) as GitHub markdown."""
+    sizes, rows = _paired_rows(tests)
+    head = [*_PAIRED_HEAD, *(f"p {m} (r)" for m in sizes)]
+    align = ["---", "---", *(["--:"] * (len(head) - 2))]
+    return _markdown(head, align, rows)
+
+
+def markdown_intervals(rows: Sequence[GroupIntervals]) -> str:
+    """The bootstrap intervals as GitHub markdown."""
+    head = [h.strip() for h in _CI_HEAD]
+    return _markdown(head, ["---", *(["--:"] * (len(head) - 1))], _ci_rows(rows))
