@@ -21,6 +21,7 @@ COMMANDS: tuple[str, ...] = (
     "parse_cmd",
     "kb_cmd",
     "batch_cmd",
+    "report_cmd",
     "replay_cmd",
 )
 
@@ -61,6 +62,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)  # as typed: for provenance
     if args.command is None:
         parser.print_help()
         return 2

@@ -42,6 +42,8 @@ from curiobot.chat.conversation import (
 )
 
 if TYPE_CHECKING:
+    from concurrent.futures import Executor
+
     from curiobot.core.answer import Answer
     from curiobot.core.knowledge import KnowledgeBase
     from curiobot.core.strategies import Strategy
@@ -342,9 +344,19 @@ def iter_outcomes(
     *,
     jobs: int = 1,
     log_dir: Path | None = None,
+    executor: Executor | None = None,
 ) -> Iterator[SceneOutcome]:
-    """Scene outcomes as they finish (order not fixed; sort the runs afterwards)."""
+    """Scene outcomes as they finish (order not fixed; sort the runs afterwards).
+
+    On `executor` (any concurrent.futures executor) when one is given, else on
+    `jobs` forked processes (chat.batch.executors).
+    """
     work = [(t, config, log_dir) for t in tasks]
+    if executor is not None:
+        from curiobot.chat.batch.executors import iter_on_executor
+
+        yield from iter_on_executor(executor, _run_packed, work)
+        return
     if jobs <= 1 or len(tasks) <= 1:
         for item in work:
             yield _run_packed(item)
@@ -384,8 +396,13 @@ def run_batch(
     jobs: int = 1,
     log_dir: Path | None = None,
     progress: Callable[[SceneOutcome], None] | None = None,
+    executor: Executor | None = None,
 ) -> BatchRun:
-    """Run every strategy on every scene; `progress` is called once per finished scene."""
+    """Run every strategy on every scene; `progress` is called once per finished scene.
+
+    The scenes run on `executor` (any concurrent.futures executor) when given,
+    else on `jobs` local processes; the runs are the same either way.
+    """
     from curiobot.chat.batch.results import sort_runs
     from curiobot.core.strategies import get_strategy
 
@@ -396,7 +413,8 @@ def run_batch(
     started = time.perf_counter()
     outcomes: list[SceneOutcome] = []
     # closing(): an interrupt in `progress` must still end the pool (its workers) at once.
-    with contextlib.closing(iter_outcomes(tasks, config, jobs=jobs, log_dir=log_dir)) as stream:
+    stream = iter_outcomes(tasks, config, jobs=jobs, log_dir=log_dir, executor=executor)
+    with contextlib.closing(stream):
         for outcome in stream:
             outcomes.append(outcome)
             if progress is not None:

@@ -16,12 +16,19 @@ are removed when the work starts. Ctrl-C or SIGTERM stops the batch (and its
 worker processes): the runs finished so far are kept in
 DIR/results.partial.json, marked incomplete, one line says so, and the exit
 status is 130 or 143. --out and --log-dir are checked before any work starts.
+
+Streaming, resuming, sharding (chat.batch.store): every finished scene's runs
+are appended to DIR/runs.jsonl; --resume continues an interrupted batch from
+it, and --shard i/n runs every n-th scene (`curiobot report` merges shards).
+A DIR that holds results is refused unless --force or --resume is given.
+DIR/provenance.json records versions, command, times and CPUs
+(chat.batch.provenance); --executor dask runs the scenes on a Dask cluster
+(chat.batch.executors).
 """
 
 from __future__ import annotations
 
 import argparse
-import contextlib
 import json
 import shutil
 import sys
@@ -34,10 +41,11 @@ from curiobot.chat.errors import UsageError
 if TYPE_CHECKING:
     from curiobot.chat.batch.config import BatchConfig, SceneTask
     from curiobot.chat.batch.results import RunResult
+    from curiobot.chat.batch.store import BatchFolder
 
 DEFAULT_OUT = "batch-out"
 #: What a batch writes into --out; an earlier batch's copies go when a new one starts.
-OUTPUT_FILES = ("results.json", "results.csv", "timings.json", "summary.md")
+OUTPUT_FILES = ("results.json", "results.csv", "timings.json", "summary.md", "provenance.json")
 PARTIAL_FILE = "results.partial.json"
 
 
@@ -108,7 +116,31 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
         "--knows", default=None, metavar="LABELS",
         help='initial knowledge as labels, e.g. "pink star, green arrow"',
     )  # fmt: skip
-    p.add_argument("--jobs", type=_positive, default=1, metavar="J", help="worker processes")
+    p.add_argument(
+        "--jobs", type=_positive, default=None, metavar="J",
+        help="worker processes (default 1; with --executor dask: the LocalCluster's workers, "
+        "default one per CPU)",
+    )  # fmt: skip
+    p.add_argument(
+        "--executor", choices=("process", "dask"), default="process",
+        help="where the scenes run: local worker processes (default), or a Dask cluster "
+        "(needs pip install 'curiobot[dask]')",
+    )  # fmt: skip
+    p.add_argument(
+        "--scheduler", default=None, metavar="ADDRESS",
+        help="with --executor dask: the scheduler to use (tcp://HOST:8786); "
+        "without it a LocalCluster is started",
+    )  # fmt: skip
+    p.add_argument(
+        "--shard", type=_shard, default=None, metavar="I/N",
+        help="run every N-th scene, from the I-th (1-based); curiobot report merges the shards",
+    )  # fmt: skip
+    again = p.add_mutually_exclusive_group()
+    again.add_argument("--resume", action="store_true",
+                       help="continue the interrupted batch in --out, without redoing "
+                       "finished scenes")  # fmt: skip
+    again.add_argument("--force", action="store_true",
+                       help="replace the results already in --out")  # fmt: skip
     p.add_argument(
         "--out", type=Path, default=Path(DEFAULT_OUT), metavar="DIR",
         help=f"where results.json, results.csv, timings.json, summary.md and the plots go "
@@ -150,9 +182,22 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
                    help="keep every run's event log (JSONL) here")  # fmt: skip
     p.add_argument("--bundled", action="store_true",
                    help="run the bundled scenes scene12, scene20 and scene30 instead")  # fmt: skip
-    p.add_argument("--no-plots", action="store_true", help="skip the PNG figures")
+    p.add_argument("--no-plots", action="store_true",
+                   help="skip the figures (and remove those of an earlier batch)")  # fmt: skip
+    from curiobot.chat.commands.report_cmd import add_figure_options
+
+    add_figure_options(p)
     p.add_argument("--quiet", action="store_true", help="no progress bar and no table")
     p.set_defaults(run=run)
+
+
+def _shard(text: str) -> tuple[int, int]:
+    from curiobot.chat.batch.store import parse_shard
+
+    try:
+        return parse_shard(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
 
 
 def strategies_from(text: str | None) -> tuple[str, ...]:
@@ -227,18 +272,55 @@ def run(args: argparse.Namespace) -> int:
             get_strategy(name)
         except KnowledgeError as exc:
             raise UsageError(str(exc)) from None
+    if args.scheduler is not None and args.executor != "dask":
+        raise UsageError("--scheduler needs --executor dask")
+    if args.scheduler is not None and args.jobs is not None:
+        raise UsageError("--jobs does not apply with --scheduler: the cluster has its workers")
+    settings = settings_from(args, config, tasks)
+    if args.shard is not None:
+        from curiobot.chat.batch.store import shard_tasks
+
+        index, count = args.shard
+        settings["shard"] = {"index": index, "count": count}
+        tasks = shard_tasks(tasks, index, count)
+        if not tasks:
+            raise UsageError(f"shard {index}/{count} has no scenes: the batch has fewer")
     out: Path = args.out
     _ready_folder(out, "output directory")
     if args.log_dir is not None:
         _ready_folder(args.log_dir, "--log-dir")
     from curiobot.chat import interrupts
+    from curiobot.chat.batch.provenance import cpu_count, start_session
+    from curiobot.chat.batch.store import STAGING_PREFIX, BatchFolder
 
-    interrupts.handle_sigterm()  # SIGTERM stops the batch like Ctrl-C (exit 143)
-    staging = Path(tempfile.mkdtemp(prefix=".curiobot-batch-", dir=out))
+    if args.jobs is None:
+        args.jobs = cpu_count() if args.executor == "dask" and args.scheduler is None else 1
+    argv = getattr(args, "argv", None)
+    session = start_session(argv, executor=args.executor, jobs=args.jobs, scheduler=args.scheduler)
+    folder = BatchFolder.open(out, settings, config.strategies, session,
+                              force=args.force, resume=args.resume)  # fmt: skip
     try:
-        return _run(args, config, tasks, out, staging)
+        interrupts.handle_sigterm()  # SIGTERM stops the batch like Ctrl-C (exit 143)
+        staging = Path(tempfile.mkdtemp(prefix=STAGING_PREFIX, dir=out))
+        try:
+            return _run(args, config, tasks, out, staging, settings, folder)
+        finally:
+            shutil.rmtree(staging, ignore_errors=True)
     finally:
-        shutil.rmtree(staging, ignore_errors=True)
+        folder.close()
+
+
+def settings_from(
+    args: argparse.Namespace, config: BatchConfig, tasks: list[SceneTask]
+) -> dict[str, object]:
+    """results.json's settings: what decides the runs, never how or where they ran."""
+    return {
+        "scenes": None if args.bundled else args.scenes,
+        "objects": sorted({t.objects for t in tasks}),
+        "seed": args.seed,
+        "bundled": args.bundled,
+        **config.to_json(),
+    }
 
 
 def _ready_folder(folder: Path, what: str) -> None:
@@ -254,12 +336,11 @@ def _ready_folder(folder: Path, what: str) -> None:
     probe_directory(folder, what)
 
 
-def _remove_earlier_outputs(out: Path) -> None:
-    from curiobot.chat.batch.plots import PLOT_FILES
+def _earlier_outputs() -> tuple[str, ...]:
+    """What a new batch clears from --out (runs.jsonl too, unless it resumes)."""
+    from curiobot.chat.batch.plots import ALL_PLOT_FILES
 
-    for name in (*OUTPUT_FILES, *PLOT_FILES, PARTIAL_FILE):
-        with contextlib.suppress(FileNotFoundError, IsADirectoryError):
-            (out / name).unlink()
+    return (*OUTPUT_FILES, *ALL_PLOT_FILES, PARTIAL_FILE)
 
 
 def _commit(written: list[Path], out: Path) -> list[Path]:
@@ -314,6 +395,8 @@ def _run(
     tasks: list[SceneTask],
     out: Path,
     staging: Path,
+    settings: dict[str, object],
+    folder: BatchFolder,
 ) -> int:
     from rich.console import Console
     from rich.progress import (
@@ -326,8 +409,10 @@ def _run(
     )
 
     from curiobot.chat import interrupts
+    from curiobot.chat.batch.executors import execution
     from curiobot.chat.batch.report import write_outputs
-    from curiobot.chat.batch.runner import SceneOutcome, run_batch
+    from curiobot.chat.batch.results import sort_runs
+    from curiobot.chat.batch.runner import BatchRun, SceneOutcome, run_batch
 
     err = Console(stderr=True)
     total = len(tasks) * len(config.strategies)
@@ -339,38 +424,45 @@ def _run(
     ) as bar:  # fmt: skip
         # No refresh thread (auto_refresh=False): worker processes are forked while
         # the bar is live, and a thread holding a lock at fork time can hang a child.
-        job = bar.add_task("runs", total=total)
-        finished: list[RunResult] = []
+        earlier = folder.earlier_runs
+        job = bar.add_task("runs", total=total, completed=len(earlier))
+        finished: list[RunResult] = list(earlier)
 
         def advance(outcome: SceneOutcome) -> None:
+            folder.append(outcome.runs)  # runs.jsonl, as each scene finishes
             finished.extend(outcome.runs)
             bar.advance(job, len(outcome.runs))
             bar.refresh()
 
-        settings = {
-            "scenes": None if args.bundled else args.scenes,
-            "objects": sorted({t.objects for t in tasks}),
-            "seed": args.seed,
-            "bundled": args.bundled,
-            **config.to_json(),
-        }
+        warning = folder.version_warning()
+        if warning is not None:
+            print(warning, file=sys.stderr)
         try:
-            _remove_earlier_outputs(out)
-            result = run_batch(
-                tasks, config, jobs=args.jobs, log_dir=args.log_dir, progress=advance
-            )
+            folder.start(_earlier_outputs())
+            with execution(args.executor, jobs=args.jobs, scheduler=args.scheduler) as ex:
+                folder.session.execution.update(ex.info)
+                result = run_batch(
+                    folder.remaining(tasks), config, jobs=args.jobs, log_dir=args.log_dir,
+                    progress=advance, executor=ex.executor,
+                )  # fmt: skip
+            timings = {**result.timings, **ex.info, "runs_resumed": len(earlier)}
+            result = BatchRun(tuple(sort_runs([*earlier, *result.runs], config.strategies)),
+                              timings)  # fmt: skip
             staged = write_outputs(
-                staging, result, config.strategies, settings, plots=not args.no_plots
-            )
+                staging, result, config.strategies, settings, plots=not args.no_plots,
+                formats=args.format, dpi=args.dpi,
+                provenance=folder.provenance(len(result.runs) - len(earlier)),
+            )  # fmt: skip
             written = _commit(staged, out)
         except KeyboardInterrupt as exc:
             bar.stop()
             name = interrupts.signal_name(exc)
+            folder.interrupted(name)
             kept = _keep_partial(out, finished, config.strategies, total, settings, name)
             where = f"kept in {kept}" if kept is not None else "nothing kept"
             print(
                 f"curiobot: interrupted by {name}: {len(finished)} of {total} runs finished, "
-                f"{where}; no results.json written",
+                f"{where}; no results.json written; --resume continues it",
                 file=sys.stderr,
             )
             return interrupts.exit_status(exc)

@@ -118,13 +118,13 @@ def test_batch_interrupted_at_random_moments(tmp_path: Path, jobs: int) -> None:
 
 @pytest.mark.parametrize("jobs", [1, 2])
 def test_batch_interrupted_while_it_plots(tmp_path: Path, jobs: int) -> None:
-    """An earlier batch's results go when a new one starts; a SIGTERM mid-plot leaves none."""
+    """--force clears an earlier batch's results at the start; a SIGTERM mid-plot leaves none."""
     out = tmp_path / "again"
     out.mkdir()
     (out / "results.json").write_text('{"runs": []}')  # an earlier batch's
     (out / "knowledge.png").write_bytes(b"old")
     zygote = shared_zygote()
-    pid = zygote.spawn(_argv(out, jobs, plots=True), tmp_path, spawn_env(tmp_path),
+    pid = zygote.spawn([*_argv(out, jobs, plots=True), "--force"], tmp_path, spawn_env(tmp_path),
                        stdout=tmp_path / "o", stderr=tmp_path / "e", group=True)  # fmt: skip
     # The staged results.csv is written just before the plots.
     assert wait_for(lambda: bool(list(out.glob(".curiobot-batch-*/results.csv"))), 60)
