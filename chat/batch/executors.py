@@ -68,6 +68,14 @@ def _worker_versions() -> dict[str, str | None]:
     return {k: v for k, v in versions().items() if k != "matplotlib"}
 
 
+def require_dask() -> None:
+    """Fail early, in one line, when the dask extra is not installed."""
+    try:
+        import distributed  # noqa: F401
+    except ImportError:
+        raise UsageError(f"--executor dask needs Dask's distributed: {DASK_HINT}") from None
+
+
 @contextlib.contextmanager
 def dask_execution(scheduler: str | None, workers: int) -> Iterator[Execution]:
     """A Dask client's executor: on the scheduler at `scheduler`, or a LocalCluster.

@@ -276,6 +276,10 @@ def run(args: argparse.Namespace) -> int:
         raise UsageError("--scheduler needs --executor dask")
     if args.scheduler is not None and args.jobs is not None:
         raise UsageError("--jobs does not apply with --scheduler: the cluster has its workers")
+    if args.executor == "dask":
+        from curiobot.chat.batch.executors import require_dask
+
+        require_dask()
     settings = settings_from(args, config, tasks)
     if args.shard is not None:
         from curiobot.chat.batch.store import shard_tasks
