@@ -148,8 +148,15 @@ def _caption(fig: Figure, text: str) -> None:
     fig.supxlabel(text, fontsize="small", color="#333333")
 
 
-def _scenes(groups: dict[tuple[str, int], list[RunResult]], m: int) -> int:
-    return max((len(g) for (_, size), g in groups.items() if size == m), default=0)
+def _scenes(groups: dict[tuple[str, int], list[RunResult]], m: int) -> str:
+    """ "12 objects (100 scenes)": a panel's or a bar group's title."""
+    n = max((len(g) for (_, size), g in groups.items() if size == m), default=0)
+    return f"{m} objects ({n} scene{'' if n == 1 else 's'})"
+
+
+def _one_scene_each(groups: dict[tuple[str, int], list[RunResult]]) -> bool:
+    """Every group holds one run: no spread to draw, which the caption then says."""
+    return all(len(g) <= 1 for g in groups.values())
 
 
 def knowledge_figure(
@@ -179,15 +186,17 @@ def knowledge_figure(
                 markevery=max(1, xmax // 8),
             )  # fmt: skip
             ax.fill_between(x, lo, hi, color=color, alpha=0.15, linewidth=0)
-        n = _scenes(groups, m)
-        ax.set_title(f"{m} objects ({n} scene{'s' if n != 1 else ''})")
+        ax.set_title(_scenes(groups, m))
         ax.set_xlabel("questions posed")
         ax.set_xlim(0, xmax - 1)
         ax.set_ylim(0, 101)
         ax.grid(alpha=0.3)
     axes[0].set_ylabel("knowledge %")
     axes[-1].legend(loc="lower right", fontsize="small")
-    _caption(fig, "line: mean over the scenes; band: 25th to 75th percentile of the scenes")
+    if _one_scene_each(groups):
+        _caption(fig, "line: the scene's knowledge curve (one scene per panel: no band)")
+    else:
+        _caption(fig, "line: mean over the scenes; band: 25th to 75th percentile of the scenes")
     return fig
 
 
@@ -269,7 +278,7 @@ def ambiguous_figure(
         b2 = ax.bar(x + 0.2, amb, 0.38, color="white", edgecolor=colors, hatch="///")
         drawn.append((ax, b1, ok, b2, amb))
         ax.set_xticks(x, present, rotation=30, ha="right")
-        ax.set_title(f"{m} objects ({_scenes(groups, m)} scenes)")
+        ax.set_title(_scenes(groups, m))
         ax.grid(axis="y", alpha=0.3)
     every = [v for *_, ok, _, amb in drawn for v in (*ok, *amb)]
     log = _log_if_wide(axes[0], every)
@@ -294,6 +303,7 @@ def sizes_figure(
     ax = fig.subplots()
     width = 0.8 / max(1, len(present))
     x = np.arange(len(sizes))
+    single = _one_scene_each(groups)
     drawn = []
     for k, s in enumerate(present):
         qs = [[r.questions for r in groups.get((s, m), [])] for m in sizes]
@@ -303,8 +313,9 @@ def sizes_figure(
         hi = [max(0.0, float(np.percentile(q, 75)) - m_) if q else 0.0
               for m_, q in zip(means, qs, strict=True)]  # fmt: skip
         color = color_of(s, strategies)
+        spread = None if single else [lo, hi]
         bars = ax.bar(
-            x - 0.4 + width * (k + 0.5), means, width * 0.92, yerr=[lo, hi], capsize=2,
+            x - 0.4 + width * (k + 0.5), means, width * 0.92, yerr=spread, capsize=2,
             color=color, label=s,
         )  # fmt: skip
         tops = [m_ + h for m_, h in zip(means, hi, strict=True)]
@@ -316,13 +327,17 @@ def sizes_figure(
     foot = _fit_y([ax], every, log)
     for bars, means, tops, colors in drawn:
         _label_bars(ax, bars, means, foot, colors, tops)
-    ax.set_xticks(x, [f"{m} objects ({_scenes(groups, m)} scenes)" for m in sizes])
+    ax.set_xticks(x, [_scenes(groups, m) for m in sizes])
     ax.set_ylabel("questions to full knowledge" + (" (log scale)" if log else ""))
     ax.set_title("Mean questions per scene size")
     fig.legend(loc="outside right upper", fontsize="small")
     ax.grid(axis="y", alpha=0.3)
-    _caption(fig, "bars: mean over the scenes; whiskers: 25th to 75th percentile; "
-                  "black line: mean lower bound")  # fmt: skip
+    if single:
+        _caption(fig, "bars: questions on the one scene of each size (no whiskers); "
+                      "black line: its lower bound")  # fmt: skip
+    else:
+        _caption(fig, "bars: mean over the scenes; whiskers: 25th to 75th percentile; "
+                      "black line: mean lower bound")  # fmt: skip
     return fig
 
 

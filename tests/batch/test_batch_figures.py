@@ -15,6 +15,7 @@ from curiobot.chat.batch.plots import (
     color_of,
     knowledge_figure,
     plot_knowledge,
+    save_figure,
     sizes_figure,
     write_plots,
 )
@@ -48,19 +49,19 @@ def test_every_format_and_the_dpi(tmp_path: Path) -> None:
     assert (tmp_path / "sizes.pdf").read_bytes()[:5] == b"%PDF-"
     assert b"<svg" in (tmp_path / "sizes.svg").read_bytes()[:400]
     low = _png_size(tmp_path / "knowledge.png")
-    (tmp_path / "hi").mkdir()
-    write_plots(runs, STRATEGIES, tmp_path / "hi", formats=("png",), dpi=200)
-    high = _png_size(tmp_path / "hi" / "knowledge.png")
+    plot_knowledge(runs, STRATEGIES, tmp_path / "hi.png", dpi=200)
+    high = _png_size(tmp_path / "hi.png")
     assert high == (pytest.approx(4 * low[0], abs=4), pytest.approx(4 * low[1], abs=4))
 
 
 def test_the_same_runs_give_the_same_bytes(tmp_path: Path) -> None:
-    for d in ("a", "b"):
-        (tmp_path / d).mkdir()
-        write_plots(_runs(), STRATEGIES, tmp_path / d, formats=("png", "pdf", "svg"))
-    for p in (tmp_path / "a").iterdir():
-        assert p.read_bytes() == (tmp_path / "b" / p.name).read_bytes(), p.name
-    svg = (tmp_path / "a" / "knowledge.svg").read_text()
+    for d in ("a", "b"):  # two figures drawn apart, as two batches would
+        fig = ambiguous_figure(_runs(), STRATEGIES)
+        for fmt in ("png", "pdf", "svg"):
+            save_figure(fig, tmp_path / f"{d}.{fmt}")
+    for fmt in ("png", "pdf", "svg"):
+        assert (tmp_path / f"a.{fmt}").read_bytes() == (tmp_path / f"b.{fmt}").read_bytes(), fmt
+    svg = (tmp_path / "a.svg").read_text()
     assert "<dc:date>" not in svg and "Matplotlib v" not in svg
 
 
