@@ -114,18 +114,26 @@ def dask_execution(scheduler: str | None, workers: int) -> Iterator[Execution]:
 
 def _check_workers(client: Any) -> None:
     """Every worker must have the client's versions of curiobot and its libraries."""
-    mine = _worker_versions()
-    theirs: dict[str, dict[str, str | None]] = client.run(_worker_versions)
+    problem = version_mismatch(_worker_versions(), client.run(_worker_versions))
+    if problem is not None:
+        raise UsageError(problem)
+
+
+def version_mismatch(
+    mine: dict[str, str | None], theirs: dict[str, dict[str, str | None]]
+) -> str | None:
+    """The one-line reason the workers cannot run this batch, or None when they can."""
     if not theirs:
-        raise UsageError("the Dask cluster has no workers")
+        return "the Dask cluster has no workers"
     for address, found in sorted(theirs.items()):
         differ = [k for k in mine if found.get(k) != mine[k]]
         if differ:
             k = differ[0]
-            raise UsageError(
+            return (
                 f"Dask worker {address} runs {k} {found.get(k)}, this machine {mine[k]}: "
                 "install the same versions on every worker"
             )
+    return None
 
 
 @contextlib.contextmanager

@@ -300,7 +300,8 @@ def run(args: argparse.Namespace) -> int:
     if args.jobs is None:
         args.jobs = cpu_count() if args.executor == "dask" and args.scheduler is None else 1
     argv = getattr(args, "argv", None)
-    session = start_session(argv, executor=args.executor, jobs=args.jobs, scheduler=args.scheduler)
+    jobs = None if args.scheduler is not None else args.jobs  # a cluster has its own workers
+    session = start_session(argv, executor=args.executor, jobs=jobs, scheduler=args.scheduler)
     folder = BatchFolder.open(out, settings, config.strategies, session,
                               force=args.force, resume=args.resume)  # fmt: skip
     try:
@@ -442,9 +443,10 @@ def _run(
         if warning is not None:
             print(warning, file=sys.stderr)
         try:
-            folder.start(_earlier_outputs())
             with execution(args.executor, jobs=args.jobs, scheduler=args.scheduler) as ex:
+                # Only once the executor is up: a cluster that cannot be reached leaves DIR as is.
                 folder.session.execution.update(ex.info)
+                folder.start(_earlier_outputs())
                 result = run_batch(
                     folder.remaining(tasks), config, jobs=args.jobs, log_dir=args.log_dir,
                     progress=advance, executor=ex.executor,

@@ -84,3 +84,31 @@ def test_executor_options_that_do_not_fit_are_refused(
     assert main([*ARGS, "--out", str(tmp_path / "o"), *extra]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and message in err
+
+
+def test_a_dask_scheduler_address_gives_the_same_results(tmp_path: Path) -> None:
+    """--scheduler ADDRESS: the batch uses a cluster it did not start (here a local one)."""
+    distributed = pytest.importorskip("distributed", reason="the dask extra is not installed")
+    import logging
+
+    pool = tmp_path / "pool"
+    assert main([*ARGS, "--out", str(pool)]) == 0
+    with distributed.LocalCluster(n_workers=1, threads_per_worker=1, dashboard_address=None,
+                                  silence_logs=logging.ERROR) as cluster:  # fmt: skip
+        out = tmp_path / "remote"
+        argv = [*ARGS, "--executor", "dask", "--scheduler", cluster.scheduler_address]
+        assert main([*argv, "--out", str(out)]) == 0
+    assert (out / "results.json").read_bytes() == (pool / "results.json").read_bytes()
+
+
+def test_workers_with_other_versions_are_refused() -> None:
+    from curiobot.chat.batch.executors import version_mismatch
+
+    mine = {"curiobot": "0.1.0", "spacy": "3.8.2"}
+    assert version_mismatch(mine, {"tcp://a:1": dict(mine), "tcp://b:1": dict(mine)}) is None
+    other = {"tcp://a:1": dict(mine), "tcp://b:1": {**mine, "spacy": "3.7.0"}}
+    assert version_mismatch(mine, other) == (
+        "Dask worker tcp://b:1 runs spacy 3.7.0, this machine 3.8.2: "
+        "install the same versions on every worker"
+    )
+    assert version_mismatch(mine, {}) == "the Dask cluster has no workers"
