@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import statistics
 import subprocess
 import sys
@@ -61,15 +62,23 @@ def main() -> int:
     executors = _executors(args.executors)
     mode = "structured" if args.structured else "NLU in the loop"
     print(f"curiobot batch: 3 sizes x K scenes x 4 strategies, --jobs {args.jobs}, {mode}")
+    print(f"load average: {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs", flush=True)
     print(f"{'K':>5} {'executor':>8} {'runs':>6} {'wall s':>8} {'batch s':>8} {'ms/run':>7} "
           f"{'x first':>8} {'x pool':>7}")  # fmt: skip
     first: float | None = None
     with tempfile.TemporaryDirectory() as tmp:
         for k in sizes:
             pool: float | None = None
+            # Executors take turns within each repeat, so that a change in the machine's
+            # load during the benchmark falls on both alike.
+            by_executor: dict[str, list[tuple[float, float]]] = {e: [] for e in executors}
+            for r in range(args.repeat):
+                for executor in executors:
+                    out = Path(tmp) / f"k{k}_{executor}_{r}"
+                    by_executor[executor].append(one_run(k, args.jobs, args.structured, out,
+                                                         executor))  # fmt: skip
             for executor in executors:
-                outs = [Path(tmp) / f"k{k}_{executor}_{r}" for r in range(args.repeat)]
-                samples = [one_run(k, args.jobs, args.structured, o, executor) for o in outs]
+                samples = by_executor[executor]
                 wall = statistics.median(s[0] for s in samples)
                 batch = statistics.median(s[1] for s in samples)
                 runs = 3 * k * 4
@@ -81,6 +90,7 @@ def main() -> int:
                     f"{1000 * batch / runs:>7.1f} {wall / first:>8.2f} {vs}",
                     flush=True,
                 )
+    print(f"load average at the end: {os.getloadavg()[0]:.1f}")
     if 100 in sizes:
         print("full paper experiment (K = 100): see the K = 100 row; target <= 60 s")
     return 0

@@ -22,6 +22,8 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
+import resource
 import statistics
 import subprocess
 import sys
@@ -33,16 +35,23 @@ SWEEP_SCENES = 10_000
 STRATEGIES = 4  # the paper's
 
 
-def one_run(scenes: int, workers: int, out: Path) -> tuple[float, float, int]:
-    """(wall seconds of the command, the batch's own seconds, runs)."""
+def _child_cpu() -> float:
+    usage = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return usage.ru_utime + usage.ru_stime
+
+
+def one_run(scenes: int, workers: int, out: Path) -> tuple[float, float, int, float]:
+    """(wall seconds of the command, the batch's own seconds, runs, CPU seconds of it all)."""
     cmd = [sys.executable, "-m", "curiobot.chat", "batch", "--scenes", str(scenes)]
     cmd += ["--objects", "20", "--seed", "0", "--executor", "dask", "--jobs", str(workers)]
     cmd += ["--out", str(out), "--quiet", "--no-plots"]
+    cpu = _child_cpu()
     started = time.perf_counter()
     subprocess.run(cmd, check=True, stdout=subprocess.DEVNULL)
     wall = time.perf_counter() - started
     timings = json.loads((out / "timings.json").read_text())
-    return wall, float(timings["wall_seconds"]), int(timings["runs"])
+    # The workers are the batch's children, reaped by it: their CPU time is in here too.
+    return wall, float(timings["wall_seconds"]), int(timings["runs"]), _child_cpu() - cpu
 
 
 def _hours(seconds: float) -> str:
@@ -60,7 +69,9 @@ def main() -> int:
         print("needs the dask extra: pip install 'curiobot[dask]'")
         return 2
     measured: dict[int, tuple[float, float]] = {}
+    cpu_per_run: list[float] = []
     runs = 0
+    print(f"load average before: {os.getloadavg()[0]:.1f} on {os.cpu_count()} CPUs", flush=True)
     with tempfile.TemporaryDirectory() as tmp:
         for workers in (1, 2):
             samples = [one_run(args.scenes, workers, Path(tmp) / f"w{workers}_{r}")
@@ -69,6 +80,7 @@ def main() -> int:
             batch = statistics.median(s[1] for s in samples)
             runs = samples[0][2]
             measured[workers] = (wall, batch)
+            cpu_per_run += [s[3] / runs for s in samples]
             print(f"{workers} worker(s): {runs} runs, batch {batch:.1f} s, command {wall:.1f} s",
                   flush=True)  # fmt: skip
     t1, t2 = measured[1][1], measured[2][1]
@@ -78,7 +90,9 @@ def main() -> int:
     f = min(1.0, max(0.0, 2 * t2 / t1 - 1))
     fixed = statistics.median(measured[w][0] - measured[w][1] for w in (1, 2))
     sweep_runs = SWEEP_SCENES * STRATEGIES
+    print(f"load average after: {os.getloadavg()[0]:.1f}")
     print(f"\nseconds per run (1 worker): {per_run:.4f}")
+    print(f"CPU seconds per run (start-up included): {statistics.median(cpu_per_run):.4f}")
     print(f"speed-up 1 -> 2 workers: {speedup:.2f} x (serial share f = {f:.3f})")
     print(f"fixed cost per command (cluster start-up, files): {fixed:.1f} s")
     print(f"\n{SWEEP_SCENES:,}-scene sweep ({sweep_runs:,} runs, 20 objects, 4 strategies):")

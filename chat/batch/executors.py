@@ -82,8 +82,9 @@ def dask_execution(scheduler: str | None, workers: int) -> Iterator[Execution]:
 
     The LocalCluster has `workers` worker processes of one thread each (the
     work is CPU-bound Python: threads would share one interpreter lock), no
-    dashboard, and its logs kept quiet; it is closed when the batch ends or
-    is interrupted.
+    dashboard, and its logs silenced (a worker's heartbeat that races the
+    shutdown would print a traceback; a task's own error still reaches the
+    batch as an exception); it is closed when the batch ends or is interrupted.
     """
     try:
         from distributed import Client, LocalCluster
@@ -94,7 +95,7 @@ def dask_execution(scheduler: str | None, workers: int) -> Iterator[Execution]:
         if scheduler is None:
             cluster = LocalCluster(
                 n_workers=workers, threads_per_worker=1, processes=True,
-                dashboard_address=None, silence_logs=logging.ERROR,
+                dashboard_address=None, silence_logs=logging.CRITICAL,
             )  # fmt: skip
             stack.enter_context(cluster)
             client = stack.enter_context(Client(cluster))
