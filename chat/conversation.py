@@ -158,6 +158,8 @@ class _Turn:
     reask: bool
     asked_at: float
     unusable: int = 0
+    #: When the last reply came, before it was parsed (a first parse may wait for spaCy).
+    replied_at: float | None = None
 
 
 class ConversationOver(RuntimeError):
@@ -249,6 +251,7 @@ class Conversation:
         turn = self._turn
         if turn is None or self.done:
             raise ConversationOver("no question is waiting for a reply")
+        turn.replied_at = self.clock()
         for obs in self.observers:
             obs.on_reply(reply)
         text = reply.text.strip()
@@ -400,13 +403,21 @@ class Conversation:
             return None
         return command.run(self, argument.strip())
 
-    def withdraw(self, outcome: str) -> str:
+    def withdraw(self, outcome: str, change: Callable[[], object] | None = None) -> str:
         """End the pending question without an answer: a command's doing ("skipped",
-        "withdrawn", "quit"). The record keeps the command as it was typed."""
+        "withdrawn", "quit"). The record keeps the command as it was typed.
+
+        `change` is the command's own change of the knowledge (/undo, /forget):
+        it runs once the engine has let go of the question and before the
+        record is made, so that the record's knowledge is the knowledge after it.
+        """
         assert self._turn is not None, "a command runs while a question is pending"
         if outcome == "quit":
             self.quit_requested = True
-        self._fail(self._turn, self._command_text, None, outcome)
+        self.engine.fail(outcome)
+        if change is not None:
+            change()
+        self._record(self._turn, self._command_text, None, outcome)
         return outcome
 
     def _fail(self, turn: _Turn, reply: str | None, parse: Parse | None, outcome: str) -> None:
@@ -414,7 +425,7 @@ class Conversation:
         self._record(turn, reply, parse, outcome)
 
     def _record(self, turn: _Turn, reply: str | None, parse: Parse | None, outcome: str) -> None:
-        now = self.clock()
+        now = self.clock() if turn.replied_at is None else turn.replied_at
         record = QuestionRecord(
             number=len(self.records) + 1,
             selection=turn.selection,
@@ -484,8 +495,7 @@ def _undo(conversation: Conversation, argument: str) -> str | None:
         conversation.say("info", phrases.NOTHING_TO_UNDO)
         return None
     # The question may name what is undone, so it is withdrawn, then re-chosen.
-    outcome = conversation.withdraw("withdrawn")
-    engine.undo()
+    outcome = conversation.withdraw("withdrawn", engine.undo)
     conversation.persist()
     conversation.say("info", phrases.undone(engine.kb))
     conversation.knowledge_changed()
@@ -503,10 +513,12 @@ def _forget(conversation: Conversation, argument: str) -> str | None:
         parts = kb.composition_parts(label)
         conversation.say("info", phrases.cannot_forget(label, refusal or "unknown", parts))
         return None
-    outcome = conversation.withdraw("withdrawn")
-    n = conversation.engine.forget(label)
+    forgotten: list[int] = []
+    outcome = conversation.withdraw(
+        "withdrawn", lambda: forgotten.append(conversation.engine.forget(label))
+    )
     conversation.persist()
-    conversation.say("info", phrases.forgot(label, n))
+    conversation.say("info", phrases.forgot(label, forgotten[0]))
     conversation.knowledge_changed()
     return outcome
 

@@ -20,8 +20,9 @@ carefully (`KnowledgeFile`):
 Its content is core's `Memory.to_json()` as it is: core owns and versions the
 format, this module only moves it to and from disk.
 
-The event log is JSONL, one `QuestionRecord` per line, written per line so
-that a session cut short still leaves every question it posed. It is opened
+The event log is JSONL, one `QuestionRecord` per line (docs/event-log.md
+documents every key), written per line so that a session cut short still
+leaves every question it posed. It is opened
 for appending: a resumed session (or a second participant of a study) never
 erases earlier rows. A write that fails (a full disk) is warned about once;
 the rows are kept and written when the disk has room again, and the session
@@ -445,10 +446,11 @@ class KnowledgeSaver(QuietObserver):
 
 
 class EventLog(QuietObserver):
-    """Writes one JSON object per posed question (SPEC section 3), per line, as it happens.
+    """Writes one JSON object per posed question, per line, as it happens (docs/event-log.md).
 
-    In study mode the scores are left out and every row carries the session id,
-    so that rows from several participants appended to one file stay apart.
+    Every row carries the session id, so that the rows of several sessions
+    appended to one file stay apart; in study mode the scores are left out
+    (chat.study.log adds the study's session start and end rows).
     The file is written unbuffered: a row is on disk (or known not to be)
     when `on_record` returns, and a row a full disk refused is kept and
     written after the next one, never half twice.
@@ -480,15 +482,19 @@ class EventLog(QuietObserver):
         return len(self._pending)
 
     def row(self, record: QuestionRecord) -> dict[str, Any]:
-        doc = record.to_json(scores=not self.study)
-        if self.study and self.session_id is not None:
-            doc = {"session": self.session_id, **doc}
-        return doc
+        """A question row: the session id and event first, then the record (docs/event-log.md)."""
+        return {"event": "question", **record.to_json(scores=not self.study)}
 
     def on_record(self, record: QuestionRecord) -> None:
+        self.write(self.row(record))
+
+    def write(self, doc: dict[str, Any]) -> None:
+        """Write one row, with the session id first; kept for later if the disk refuses it."""
         if self._file is None:
             return
-        self._pending.append((json.dumps(self.row(record)) + "\n").encode("utf-8"))
+        if self.session_id is not None:
+            doc = {"session": self.session_id, **doc}
+        self._pending.append((json.dumps(doc) + "\n").encode("utf-8"))
         self._drain()
 
     def _drain(self) -> None:

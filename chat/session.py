@@ -21,7 +21,7 @@ import threading
 import time
 import uuid
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from functools import cache
 from pathlib import Path
 from typing import IO, TYPE_CHECKING, Any
@@ -37,6 +37,7 @@ if TYPE_CHECKING:
     from curiobot.chat.messages import Summary
     from curiobot.chat.persistence import EventLog, KnowledgeSaver
     from curiobot.chat.safeio import FileUse
+    from curiobot.chat.study.session import StudySession
     from curiobot.chat.ui.display import Display
     from curiobot.chat.ui.views import SceneView
     from curiobot.core.knowledge import KnowledgeBase
@@ -76,6 +77,11 @@ class ChatOptions:
     reask: bool = True
     #: Seconds between --oracle turns; None picks ORACLE_PACE in a terminal, 0 in a pipe.
     pace: float | None = None
+    #: --study's participant, condition, intro text and log folder (chat.study.session).
+    participant: str | None = None
+    condition: str | None = None
+    intro: Path | None = None
+    study_dir: Path | None = None
 
     def __post_init__(self) -> None:
         sources = [o for o in ("scene", "image", "objects") if getattr(self, o) is not None]
@@ -91,9 +97,13 @@ class ChatOptions:
             raise UsageError(f"--pace must be a number of seconds from 0 to {MAX_PACE:g}")
         if self.seed is not None and self.seed < 0:
             raise UsageError(f"--seed must not be negative, got {self.seed}")
+        from curiobot.chat.study.session import check_study_options
         from curiobot.core.errors import KnowledgeError
         from curiobot.core.features import features_named
 
+        check_study_options(study=self.study, participant=self.participant,
+                            condition=self.condition, intro=self.intro,
+                            study_dir=self.study_dir, log=self.log)  # fmt: skip
         try:
             features_named(self.features)
         except KnowledgeError as exc:
@@ -139,6 +149,8 @@ class ChatSession:
     parser: BackgroundParser | None = None
     #: One line for each thing the session could not save (empty when all was saved).
     lost: list[str] = field(default_factory=list)
+    #: The study side of a --study session: its intro and start row (chat.study.session).
+    study: StudySession | None = None
 
     def run(self) -> Summary:
         """Show the scene, talk until done or the person leaves, say where knowledge went.
@@ -152,6 +164,11 @@ class ChatSession:
         if self.parser is not None:
             self.parser.start()  # spaCy loads while the person reads the first question
         try:
+            if self.study is not None and not self.study.begin(
+                self.conversation, self.human, self.display.notice
+            ):
+                assert self.conversation.summary is not None  # left at the intro
+                return self.conversation.summary
             return self.conversation.run(self.human)
         finally:
             try:
@@ -272,6 +289,15 @@ def build_session(
 
     session_id = uuid.uuid4().hex[:12]
     # Cheap checks first: a corrupt --kb must stop us before it could be overwritten.
+    intro = None
+    if options.study:
+        from curiobot.chat.study.session import read_intro, study_log_path
+
+        intro = None if options.intro is None else read_intro(options.intro)
+        if options.log is None:  # one file per session, in the study folder
+            log = study_log_path(options.study_dir, options.participant, options.condition,
+                                 session_id)  # fmt: skip
+            options = replace(options, log=log, study_dir=None)
     _check_files(options, outputs)
     if options.kb is not None:
         read_knowledge_file(options.kb)
@@ -288,7 +314,16 @@ def build_session(
         if memory is not None and options.kb is not None:
             check_fits(memory, options.kb, scene.perceived)
         parts = (options, scene, memory, kb_file, session_id)
-        return _assemble(*parts, stdin, stdout, interactive, extra_observers, clock)
+        session = _assemble(*parts, stdin, stdout, interactive, extra_observers, clock)
+        if options.study and session.log is not None:
+            from curiobot.chat.study.session import study_session
+
+            session.study = study_session(  # the log is a StudyLog (see _assemble)
+                SessionContext(options, scene, session.conversation.engine.kb, session_id),
+                session.log,  # type: ignore[arg-type]
+                intro,
+            )
+        return session
     except BaseException:
         if kb_file is not None:
             kb_file.close()
@@ -352,8 +387,13 @@ def _assemble(
     view = _scene_view(scene, options, interactive, session_id)
     display = _display(view, options, interactive, stdout)
     saver = KnowledgeSaver(kb_file)
+    log_type = EventLog
+    if options.study:
+        from curiobot.chat.study.log import StudyLog
+
+        log_type = StudyLog  # session start and end rows around the questions
     log = (
-        EventLog(options.log, study=options.study, session_id=session_id, notice=display.notice)
+        log_type(options.log, study=options.study, session_id=session_id, notice=display.notice)
         if options.log
         else None
     )
@@ -522,7 +562,9 @@ def _human(
         vocabulary=_vocabulary,
         arguments=lambda name: registry.arguments(name, conversation),
     )
-    return humans.KeyboardHuman(completer, notice=display.notice, history=humans.history_path())
+    # A study keeps no input history: Up-arrow must not show the previous participant's answers.
+    history = None if options.study else humans.history_path()
+    return humans.KeyboardHuman(completer, notice=display.notice, history=history)
 
 
 @cache

@@ -178,19 +178,7 @@ def paired_test(
     xa, xb = paired_questions(runs, a, b, objects)
     diff = xa - xb
     n = len(diff)
-    p: float | None
-    if n == 0:
-        p = None
-    elif not np.any(diff):
-        p = 1.0
-    elif np.count_nonzero(diff) < 2:
-        p = None  # one differing pair says nothing either way
-    else:
-        from scipy.stats import wilcoxon  # deferred: scipy.stats is slow to import
-
-        p = float(wilcoxon(xa, xb, zero_method="wilcox").pvalue)
-        if math.isnan(p):
-            p = None
+    p = signed_rank_p(xa, xb)
     return PairedTest(
         a=a,
         b=b,
@@ -203,6 +191,44 @@ def paired_test(
         effect=rank_biserial(diff),
         p_holm=p,
     )
+
+
+def signed_rank_p(xa: np.ndarray, xb: np.ndarray) -> float | None:
+    """Two-sided p of the Wilcoxon signed-rank test of paired values (zero differences
+    left out); 1.0 when every pair is equal, None when fewer than two pairs differ."""
+    diff = np.asarray(xa, dtype=float) - np.asarray(xb, dtype=float)
+    if len(diff) == 0:
+        return None
+    if not np.any(diff):
+        return 1.0
+    if np.count_nonzero(diff) < 2:
+        return None  # one differing pair says nothing either way
+    from scipy.stats import wilcoxon  # deferred: scipy.stats is slow to import
+
+    p = float(wilcoxon(xa, xb, zero_method="wilcox").pvalue)
+    return None if math.isnan(p) else p
+
+
+def rank_sum_test(xa: np.ndarray, xb: np.ndarray) -> tuple[float | None, float | None]:
+    """Mann-Whitney U test of two independent samples: (two-sided p, rank-biserial r).
+
+    r = 2 U / (n_a n_b) - 1, with U the Mann-Whitney statistic of `xa` (pairs
+    where a's value is higher, ties counted half): +1 when every value of a is
+    above every value of b, -1 when below, 0 for no tendency. p is 1.0 when
+    all values are equal, None (and r None) when a sample is empty.
+    """
+    a = np.asarray(xa, dtype=float)
+    b = np.asarray(xb, dtype=float)
+    if len(a) == 0 or len(b) == 0:
+        return None, None
+    from scipy.stats import mannwhitneyu
+
+    if float(np.ptp(np.concatenate([a, b]))) == 0.0:
+        return 1.0, 0.0
+    res = mannwhitneyu(a, b, alternative="two-sided")
+    p = float(res.pvalue)
+    r = 2.0 * float(res.statistic) / (len(a) * len(b)) - 1.0
+    return (None if math.isnan(p) else p), r
 
 
 def rank_biserial(diff: np.ndarray) -> float | None:
@@ -330,7 +356,7 @@ def bootstrap_mean(values: Sequence[float], seed: int) -> Interval | None:
     return Interval(mean, low, high, len(x))
 
 
-def _seed(*parts: object) -> int:
+def seed_of(*parts: object) -> int:
     """A seed from the group's name alone: the same runs give the same interval anywhere."""
     return crc32(repr(parts).encode("utf-8"))
 
@@ -348,8 +374,8 @@ def confidence_intervals(
             GroupIntervals(
                 strategy,
                 objects,
-                bootstrap_mean(questions, _seed(strategy, objects, "questions")),
-                bootstrap_mean(ratios, _seed(strategy, objects, "ratio")),
+                bootstrap_mean(questions, seed_of(strategy, objects, "questions")),
+                bootstrap_mean(ratios, seed_of(strategy, objects, "ratio")),
             )
         )
     return out

@@ -15,7 +15,9 @@ from importlib.metadata import PackageNotFoundError, version
 from typing import NoReturn
 
 #: Subcommand modules under curiobot.chat.cli, in --help order.
-SUBCOMMANDS: tuple[str, ...] = ("chat", "scene", "parse", "kb", "batch", "report", "replay")
+SUBCOMMANDS: tuple[str, ...] = (
+    "chat", "scene", "parse", "kb", "batch", "report", "replay", "study",
+)  # fmt: skip
 
 
 class _Parser(argparse.ArgumentParser):

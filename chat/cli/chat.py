@@ -81,8 +81,21 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
         "--pace", type=float, metavar="SECONDS", help="pause between --oracle turns (default 0.8)"
     )
     p.add_argument(
-        "--study", action="store_true", help="user-study mode: no scores, a session id in the log"
-    )
+        "--study", action="store_true",
+        help="user-study mode: no scores, no input history, session start and end rows in the "
+        "log, one log file per session",
+    )  # fmt: skip
+    study = p.add_argument_group("user study (with --study)")
+    study.add_argument("--participant", metavar="ID", help="the participant's ID, for the log")
+    study.add_argument("--condition", metavar="NAME", help="the study condition, for the log")
+    study.add_argument(
+        "--intro", metavar="FILE",
+        help="instructions or a consent text, shown and acknowledged before the first question",
+    )  # fmt: skip
+    study.add_argument(
+        "--study-dir", metavar="DIR",
+        help="where each session writes its own log, without --log (default study-logs/)",
+    )  # fmt: skip
     p.add_argument(
         "--record", metavar="FILE", help="write the session as a transcript that replays green"
     )
@@ -128,7 +141,8 @@ def options_from(args: argparse.Namespace) -> ChatOptions:
     def path(value: str | None) -> Path | None:
         return None if value is None else Path(value).expanduser()
 
-    paths = {name: path(getattr(args, name)) for name in ("image", "kb", "log", "png")}
+    names = ("image", "kb", "log", "png", "intro", "study_dir")
+    paths = {name: path(getattr(args, name)) for name in names}
     return options_of(ChatOptions, args, **paths, reask=not args.no_reask)
 
 
