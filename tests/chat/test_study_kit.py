@@ -378,3 +378,30 @@ def test_sessions_never_share_a_log_file(tmp_path: Path) -> None:
     assert len(files) == 2
     ids = [json.loads(f.read_text().splitlines()[0])["session"] for f in files]
     assert len(set(ids)) == 2
+
+
+def test_a_study_session_keeps_no_input_history(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # The keyboard human gets no history file in a study (prompt_toolkit then keeps the
+    # session's replies in memory only); outside a study it gets the state dir's file.
+    from types import SimpleNamespace
+
+    from curiobot.chat import session as chat_session
+    from curiobot.chat.commands import Commands
+    from curiobot.chat.session import ChatOptions
+    from curiobot.chat.ui import humans
+
+    monkeypatch.setenv("CURIOBOT_STATE_DIR", str(tmp_path / "state"))
+    given: list[object] = []
+
+    def keyboard(completer: object, *, notice: object = None, history: object = None) -> object:
+        given.append(history)
+        return SimpleNamespace()
+
+    monkeypatch.setattr(humans, "KeyboardHuman", keyboard)
+    conversation = SimpleNamespace(commands=Commands(()))
+    display = SimpleNamespace(notice=print)
+    for study in (True, False):
+        chat_session._human(ChatOptions(study=study), None, True, None, display, conversation)  # type: ignore[arg-type]
+    assert given == [None, tmp_path / "state" / "history"]
