@@ -75,6 +75,15 @@ NOT_RUN: dict[str, str] = {
         "(minutes, and the network); these tests run in such an install, and the "
         "chat it starts runs here as `curiobot chat` with piped replies"
     ),
+    r"dask (scheduler|worker)( .*)?": (
+        "starting a Dask scheduler and its workers is the cluster's side, on other "
+        "machines; tests/batch/test_batch_executors.py runs a LocalCluster and a "
+        "scheduler started by the test"
+    ),
+    r"curiobot batch .*--scheduler tcp://HOST:\d+ .*": (
+        "needs the cluster of the two lines before it (HOST stands for its address); "
+        "the --scheduler path is tested against a cluster the test starts"
+    ),
     r"python bench/batch\.py": (
         "the batch benchmark runs the full paper experiment for minutes; benchmarks "
         "print medians and are not tests"

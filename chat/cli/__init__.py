@@ -14,7 +14,9 @@ from collections.abc import Sequence
 from typing import Any, NoReturn
 
 #: Subcommand modules under curiobot.chat.cli, in --help order.
-SUBCOMMANDS: tuple[str, ...] = ("chat", "scene", "parse", "kb", "batch", "replay")
+SUBCOMMANDS: tuple[str, ...] = (
+    "chat", "scene", "parse", "kb", "batch", "report", "replay", "study",
+)  # fmt: skip
 
 
 class _Parser(argparse.ArgumentParser):
@@ -60,6 +62,7 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     parser = build_parser()
     args = parser.parse_args(argv)
+    args.argv = list(sys.argv[1:] if argv is None else argv)  # as typed: for provenance
     if args.command is None:
         parser.print_help()
         return 2

@@ -48,3 +48,34 @@ def features(text: str) -> tuple[str, ...]:
     except KnowledgeError as exc:
         raise argparse.ArgumentTypeError(str(exc)) from None
     return tuple(name for name in FEATURES if name in names)
+
+
+def figure_formats(text: str) -> tuple[str, ...]:
+    """argparse type of --format: "png,pdf,svg", each a format matplotlib writes."""
+    from curiobot.chat.batch.plots import parse_formats
+
+    try:
+        return parse_formats(text)
+    except ValueError as exc:
+        raise argparse.ArgumentTypeError(str(exc)) from None
+
+
+def dpi(text: str) -> float:
+    """argparse type of --dpi: dots per inch, from 10 to 2400."""
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected dots per inch, got {text!r}") from None
+    if not 10 <= value <= 2400:
+        raise argparse.ArgumentTypeError(f"--dpi must be between 10 and 2400, got {text}")
+    return value
+
+
+def add_figure_options(p: argparse.ArgumentParser) -> None:
+    """--format and --dpi, shared by `batch` and `report`."""
+    p.add_argument(
+        "--format", type=figure_formats, default=("png",), metavar="LIST",
+        help="figure formats, comma-separated: png, pdf, svg (default png)",
+    )  # fmt: skip
+    p.add_argument("--dpi", type=dpi, default=100.0, metavar="N",
+                   help="resolution of PNG figures, dots per inch (default 100)")  # fmt: skip
