@@ -60,6 +60,7 @@ def run(args: argparse.Namespace) -> int:
         remove_outputs,
         remove_stale_staging,
     )
+    from curiobot.chat.cli.output import PlainConsole
     from curiobot.chat.errors import UsageError
     from curiobot.chat.safeio import same_file
 
@@ -109,6 +110,7 @@ def run(args: argparse.Namespace) -> int:
             file=sys.stderr,
         )
     if not args.quiet:
-        print_report(report_console(), merged.runs, merged.strategies)
+        console = report_console() if sys.stdout.isatty() else PlainConsole(sys.stdout)
+        print_report(console, merged.runs, merged.strategies)
         print(f"wrote {', '.join(str(p) for p in written)}", file=sys.stderr)
     return 0

@@ -106,20 +106,30 @@ def test_batch_tables_piped(tmp_path: Path) -> None:
          "--out", "r", "--no-plots"],
         tmp_path,
     )  # fmt: skip
-    blocks = out.split("\n\n")
-    results, paired = blocks[0].splitlines(), blocks[1].splitlines()
+    _check_batch_tables(out, tmp_path / "r")
+    # `report` re-renders the folder: the same plain tables through a pipe.
+    again = _piped(["report", "r", "--out", "r2", "--no-plots"], tmp_path)
+    _check_batch_tables(again, tmp_path / "r2")
+
+
+def _check_batch_tables(out: str, folder: Path) -> None:
+    blocks = {b.splitlines()[0].split(" (")[0]: b.splitlines() for b in out.split("\n\n") if b}
+    results = blocks["Questions to full knowledge"]
+    paired = blocks["Paired Wilcoxon signed-rank tests on questions"]
+    intervals = blocks["Bootstrap 95% confidence intervals"]
     assert results[0] == "Questions to full knowledge"
     header = results[1].split("\t")
     assert header[:4] == ["strategy", "N", "runs", "mean"] and "wrong" in header
     rows = {r.split("\t")[0]: dict(zip(header, r.split("\t"), strict=True)) for r in results[2:4]}
-    runs = json.loads((tmp_path / "r" / "results.json").read_text())["runs"]
+    runs = json.loads((folder / "results.json").read_text())["runs"]
     for name in ("proposed", "random"):
         mine = [r["questions"] for r in runs if r["strategy"] == name]
         assert rows[name]["N"] == "5" and rows[name]["runs"] == "2"
         assert rows[name]["mean"] == f"{sum(mine) / len(mine):.1f}"
     assert results[4].startswith("N: objects per scene")  # the legend, one unwrapped line
-    assert paired[0].startswith("Paired Wilcoxon")
     assert paired[2].split("\t")[:3] == ["proposed", "random", "2"]
+    assert intervals[1].split("\t")[:4] == ["strategy", "N", "runs", "mean"]
+    assert [r.split("\t")[0] for r in intervals[2:4]] == ["proposed", "random"]
 
 
 def test_plain_console_writes_any_table_plainly(tmp_path: Path) -> None:
