@@ -129,11 +129,16 @@ class Robot:
             self._parser = load_parser()
         return self._parser
 
-    def understand(self, reply: Reply, expect: str) -> Parse:
-        """The parse of a reply to a question of type `expect` ("object" or a feature)."""
+    def understand(self, reply: Reply, expect: str, question: str | None = None) -> Parse:
+        """The parse of a reply to a question of type `expect` ("object" or a feature).
+
+        The question's own text goes to the parser too: labels the reply
+        repeats from it ("the one below the cross is red") describe landmarks,
+        not the target, and only the question tells them apart.
+        """
         if reply.parse is not None:
             return reply.parse
-        return self.parser.parse(reply.text, expect=expect)
+        return self.parser.parse(reply.text, expect=expect, question=question)
 
 
 # --------------------------------------------------------------------------- policy and loop
@@ -256,7 +261,8 @@ class Conversation:
             self._command_text = text
             outcome = self._command(text)
         else:
-            parse = self.robot.understand(reply, turn.selection.query.type)
+            query = turn.selection.query
+            parse = self.robot.understand(reply, query.type, query.text)
             outcome = self._respond(turn, reply.text, parse)
             if outcome is None:
                 turn.unusable += 1

@@ -241,8 +241,8 @@ class BackgroundParser:
         assert self._parser is not None
         return self._parser
 
-    def parse(self, text: str, expect: str | None = None) -> Parse:
-        return self.ready().parse(text, expect=expect)
+    def parse(self, text: str, expect: str | None = None, question: str | None = None) -> Parse:
+        return self.ready().parse(text, expect=expect, question=question)
 
 
 # --------------------------------------------------------------------------- building
