@@ -368,18 +368,14 @@ class Conversation:
         """Act on what a reply says; None means the question still stands."""
         query = turn.selection.query
         intent = parse.intent
+        if query.is_verification:
+            verdict = self._verification_reply(turn, text, parse)
+            if verdict is not None:
+                return verdict
         if intent == "answer":
             answer = answer_of(parse, self.engine.kb.features)
             if not answer.is_empty:
-                update = self.engine.tell(answer)
-                self.persist()
-                self._record(turn, text, parse, "answered")
-                learned = phrases.Learned.of(update)
-                self.say("learned", learned.text, learned)
-                for conflict in phrases.conflict_lines(update):
-                    self.say("conflict", conflict)
-                self.knowledge_changed()
-                return "answered"
+                return self._answered(turn, text, parse, answer)
         if intent == "clarify":
             self._fail(turn, text, parse, "ambiguous")
             self.say("ack", phrases.AMBIGUOUS_ACK)
@@ -396,6 +392,38 @@ class Conversation:
             self.say("help", phrases.ANSWER_HELP)
             return None
         self.say("hint", phrases.hint_for(text, query.type))
+        return None
+
+    def _answered(self, turn: _Turn, text: str, parse: Parse, answer: Answer) -> str:
+        """Teach the engine an answer to the pending question, and say what it taught."""
+        update = self.engine.tell(answer)
+        self.persist()
+        self._record(turn, text, parse, "answered")
+        learned = phrases.Learned.of(update, self.engine.kb)
+        self.say("learned", learned.text, learned)
+        for conflict in phrases.conflict_lines(update):
+            self.say("conflict", conflict)
+        self.knowledge_changed()
+        return "answered"
+
+    def _verification_reply(self, turn: _Turn, text: str, parse: Parse) -> str | None:
+        """A reply to a yes/no verification question ("Is the color of ... red?").
+
+        "yes" answers with the labels asked about; a bare "no" denies them
+        (the engine hears the outcome "denied" and asks again); "no, it's
+        blue" is an answer like any other, so None leaves it to the usual path.
+        """
+        from curiobot.core.answer import Answer
+
+        if not answer_of(parse, self.engine.kb.features).is_empty:
+            return None
+        if parse.polarity == "yes":
+            asserted = Answer.of(**dict(turn.selection.query.asserted))
+            return self._answered(turn, text, parse, asserted)
+        if parse.polarity == "no":
+            self._fail(turn, text, parse, "denied")
+            self.say("ack", phrases.VERIFY_DENIED)
+            return "denied"
         return None
 
     def _command(self, text: str) -> str | None:

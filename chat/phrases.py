@@ -65,31 +65,55 @@ class Learned:
     labels: tuple[str, ...]
     #: Other objects that the same instances labeled.
     propagated: int
+    #: Per feature learned (or "object" for a name of its own), how many other
+    #: objects now have that label too: the instance is theirs as well.
+    spread: tuple[tuple[str, int], ...] = ()
 
     @classmethod
-    def of(cls, update: Update) -> Learned:
+    def of(cls, update: Update, kb: KnowledgeBase | None = None) -> Learned:
         labels = [label for feature, label in update.learned if feature != "object"]
         obj = update.object_label
         if obj:
             # A compositional label already says its features ("orange trapezoid").
             within = all(f" {label} " in f" {obj} " for label in labels)
             labels = [obj] if within else [*labels, obj]
-        return cls(tuple(labels), update.propagated)
+        spread: list[tuple[str, int]] = []
+        if kb is not None and update.propagated:
+            j = kb.index_of(update.target)
+            for feature, _ in update.learned:
+                if feature == "object":
+                    others = len(kb.combo_members(kb.combo_of(j))) - 1
+                else:
+                    i = kb.feature_index(feature)
+                    others = int(kb.instance_sizes[i][int(kb.instances[i, j])]) - 1
+                if others > 0:
+                    spread.append((feature, others))
+        return cls(tuple(labels), update.propagated, tuple(spread))
 
     @property
     def text(self) -> str:
-        """ "Learned: orange trapezoid. That also labels 2 other objects." """
+        """ "Learned: orange trapezoid. I also know the color of 2 other objects now." """
         labels = list(self.labels)
         if not labels:
             return line("learned_nothing_new")
         said = " ".join(labels) if len(labels) <= 2 else join_words(labels)
         text = line("learned", labels=said)
-        n = self.propagated
-        if n == 1:
-            text += " " + line("implies_object")
-        elif n > 1:
-            text += " " + line("implies_objects", n=n)
+        if self.spread:
+            parts = [
+                line("spread_one" if n == 1 else "spread_many", feature=_feature_word(f), n=n)
+                for f, n in self.spread
+            ]
+            text += " " + line("spread", parts=join_words(parts))
+        elif self.propagated:
+            n = self.propagated
+            text += " " + (line("implies_object") if n == 1 else line("implies_objects", n=n))
         return text
+
+
+def _feature_word(feature: str) -> str:
+    """How the learned line names a feature ("object": a name of its own)."""
+    key = f"feature_{feature}"
+    return line(key) if key in _lines() else feature
 
 
 def conflict_lines(update: Update) -> list[str]:
@@ -162,3 +186,4 @@ GIVE_UP = line("give_up")
 ANSWER_HELP = line("answer_help")
 NOTHING_TO_UNDO = line("nothing_to_undo")
 FORGET_USAGE = line("forget_usage")
+VERIFY_DENIED = line("verify_denied")

@@ -133,3 +133,24 @@ def _completed_by_object(kb: KnowledgeBase, us: np.ndarray, lab: np.ndarray) -> 
         hit = keys[pos_c] == key_all
         total += np.where(hit, counts[pos_c], 0)
     return total
+
+
+def at_stake(kb: KnowledgeBase, feature: int, instance: int) -> int:
+    """How many labels rest on one feature instance's label: the measure of a verification.
+
+    A yes/no verification question (core.verification) teaches no new label,
+    so its beta is the current beta for every such question and ranks
+    nothing. What it buys is certainty about labels already counted: every
+    object that has the instance carries the label as its feature label, and
+    those in LS carry it in their object label too. A wrong label costs that
+    many wrong labels, so that many is what confirming it is worth.
+    """
+    members = kb.instances[feature] == instance
+    return int(members.sum() + (members & kb.ls_mask()).sum())
+
+
+def verification_score(kb: KnowledgeBase, feature: int, instance: int, matches: int) -> float:
+    """The labels at stake, times gamma of the question's matches: a confirmation is
+    worth as much as the labels it secures, and only if the human can tell which
+    object it means (x = 1 gives gamma's maximum, 0.5)."""
+    return at_stake(kb, feature, instance) * float(gamma(matches))

@@ -170,13 +170,22 @@ class Query:
     matches: int
     text: str
     kind: str
+    #: A yes/no verification question (core.verification) asks whether the
+    #: target has these labels, already held: (feature, label) pairs. () for
+    #: the open questions that ask for a label.
+    asserted: Description = ()
 
     @property
     def alpha(self) -> int:
         return self.level
 
+    @property
+    def is_verification(self) -> bool:
+        """A yes/no question about held labels, not a question for a new one."""
+        return bool(self.asserted)
+
     def to_json(self) -> dict[str, Any]:
-        return {
+        doc: dict[str, Any] = {
             "question": self.text,
             "type": self.type,
             "target": self.target,
@@ -185,6 +194,9 @@ class Query:
             "level": self.level,
             "matches": self.matches,
         }
+        if self.asserted:
+            doc["asserted"] = [list(p) for p in self.asserted]
+        return doc
 
 
 @dataclass(frozen=True, slots=True)
@@ -201,6 +213,11 @@ class Templates:
     extremes: Mapping[str, str]
     ordinals: Mapping[str, str]
     ranks: Mapping[int, str]
+    #: The yes/no verification question ([verify]): the open questions' common
+    #: opening, the yes/no template, and the first letters that take "an".
+    verify_opening: str = "What is the {type} of the "
+    verify_question: str = "Is the {type} of the {subject} {label}?"
+    an_before: tuple[str, ...] = ("a", "e", "i", "o", "u")
 
     def type_word(self, query_type: str) -> str:
         return self.types.get(query_type, query_type)
@@ -248,6 +265,21 @@ class Templates:
             fields[f"local{k}"] = self.local_phrase(features, item)
         return self.kinds[kind].format(**fields)
 
+    def verification(self, open_text: str, query_type: str, label: str, noun: bool) -> str:
+        """The yes/no form of an open question: "Is the color of the circle ... red?".
+
+        `open_text` is the open question of the same context ("What is the
+        color of the circle ...?"); a `noun` label takes its article ("a star").
+        """
+        word = self.type_word(query_type)
+        opening = self.verify_opening.format(type=word)
+        if not (open_text.startswith(opening) and open_text.endswith("?")):
+            raise KnowledgeError(f"cannot phrase a verification of {open_text!r}")
+        subject = open_text[len(opening) : -1]
+        if noun:
+            label = ("an " if label[:1] in self.an_before else "a ") + label
+        return self.verify_question.format(type=word, subject=subject, label=label)
+
 
 @cache
 def templates() -> Templates:
@@ -264,7 +296,11 @@ def templates() -> Templates:
     missing_dirs += [d for d in ORDER_DIRECTIONS if d not in order["ordinals"]]
     if missing_dirs:
         raise KnowledgeError(f"templates.toml lacks the order phrases for {missing_dirs}")
+    verify = doc["verify"]
     return Templates(
+        verify_opening=verify["opening"],
+        verify_question=verify["question"],
+        an_before=tuple(verify["an_before"]),
         kinds=kinds,
         local=doc["parts"]["local"],
         between=doc["parts"]["between"],

@@ -29,19 +29,20 @@ counts as a question posed (and towards the 10 x m cap). The wrapper is an
 engine to the loop: it implements the conversation's engine interface
 (chat.conversation.ConversationEngine) explicitly, wrapping the real engine.
 
-The verification question comes from a shadow knowledge base without the
-instance's label (so that core phrases it and counts its matches with the
-same code as every other question); a relabel is `KnowledgeBase.relabel`,
-which changes that one instance and no other.
+The verification question is core's (`core.verification`): a yes/no
+question about the held label ("Is the color of the circle below the star
+red?"), chosen on a shadow knowledge base without the labels in doubt and
+scored by `core.measures.verification_score`. "Yes" is a vote for the held
+label, "no, it's blue" a vote for blue, a bare "no" takes one vote from the
+held label. A relabel is `KnowledgeBase.relabel`, which changes that one
+instance and no other.
 """
 
 from __future__ import annotations
 
 from collections import Counter, deque
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any
-
-import numpy as np
+from typing import TYPE_CHECKING
 
 if TYPE_CHECKING:
     from curiobot.core.answer import Answer
@@ -59,6 +60,8 @@ MAX_ASKS = 6
 #: Outcomes of a question the robot thought unambiguous that show a wrong label:
 #: the human found no such object ("unusable": no reply could be used) or several.
 DOUBTING = frozenset({"unusable", "ambiguous"})
+#: The outcome of a bare "no" to a verification question (chat.conversation).
+DENIED = "denied"
 
 Instance = tuple[int, int]  # (feature index, instance code)
 
@@ -185,6 +188,13 @@ class VerifyingEngine:
             self.engine.fail(outcome)
         else:
             selection = self._pending.selection
+            if outcome == DENIED:
+                # A bare "no" to "Is it red?": red loses a vote, and no label gains one.
+                for i, k in self._pending.instances:
+                    votes = self.votes.get((i, k))
+                    held = self.kb.instance_label(i, k)
+                    if votes is not None and held is not None:
+                        votes[held] = max(0, votes[held] - 1)
             self._pending = None  # the instance stays queued and gets another question
         if selection is not None and outcome in DOUBTING and selection.query.matches == 1:
             self._doubt(selection.query)
@@ -256,59 +266,27 @@ class VerifyingEngine:
     # ---- verification questions
 
     def _verification(self, inst: Instance) -> Selection | None:
-        """An unambiguous question whose answer names this instance's label, or None.
+        """An unambiguous yes/no question about this instance's label, or None.
 
-        It is phrased on a shadow knowledge base that lacks every label still
-        unconfirmed, so that its context rests on trusted or confirmed labels
-        only. Lower levels are tried first: they are cheaper to build and
-        easier for a person to answer.
+        Core phrases it (core.verification) on a shadow knowledge base that
+        lacks every label still unconfirmed, so that its context rests on
+        trusted or confirmed labels only; a context already used for this
+        instance is not used again.
         """
-        from curiobot.core.readings.paper import CandidateIndex
+        from curiobot.core.verification import verification
 
         kb = self.kb
-        i, k = inst
-        members = [int(j) for j in np.flatnonzero(kb.instances[i] == k)]
         hide = {inst, *(p for p in self.votes if not self._resolved(p))}
-        shadow = _shadow(kb, hide)
         used = self.used.setdefault(inst, set())
-        best: tuple[tuple[int, int, int], Query, Any] | None = None
-        for level in range(1, self.max_level + 1):
-            index = CandidateIndex(shadow, max_level=level)
-            for j in members:
-                rows, types = index.candidate_rows(target=j)
-                x = index.x[rows]
-                for row, t in zip(rows[x == 1].tolist(), types[x == 1].tolist(), strict=True):
-                    if t not in (0, i + 1):
-                        continue
-                    q = index.query(int(row), int(t))
-                    if q.text in used:
-                        continue
-                    # Prefer checking two unconfirmed labels at once, then short questions.
-                    covers = sum(
-                        1
-                        for i2 in range(kb.n)
-                        if (t == 0 or i2 == i) and (i2, int(kb.instances[i2, j])) in hide
-                    )
-                    key = (-covers, q.level, len(q.text))
-                    if best is None or key < best[0]:
-                        best = (key, q, index)
-            if best is not None:
-                break
-        if best is None:
+        found = verification(kb, inst, hide=hide, used=used, max_level=self.max_level)
+        if found is None:
             return None
-        _, query, index = best
-        used.add(query.text)
-        j = kb.index_of(query.target)
-        asked = tuple(
-            (i2, int(kb.instances[i2, j]))
-            for i2 in range(kb.n)
-            if query.type == "object" or kb.features[i2].name == query.type
-        )
-        for a in asked:
+        used.add(found.open_text)
+        for a in found.instances:
             if a in self.votes:
                 self.asked[a] += 1
-        selection = _selection(kb, query)
-        self._pending = _Pending(selection, asked)
+        selection = _selection(kb, found.query, found.score)
+        self._pending = _Pending(selection, found.instances)
         return selection
 
     # ---- doubt
@@ -338,26 +316,10 @@ class VerifyingEngine:
                         self.queue.append(inst)
 
 
-def _shadow(kb: KnowledgeBase, hide: set[Instance]) -> KnowledgeBase:
-    """A knowledge base with the same labels as kb except the hidden instances'."""
-    from curiobot.core.answer import Answer
-    from curiobot.core.knowledge import KnowledgeBase
-
-    known: dict[int, Answer] = {}
-    for j, oid in enumerate(kb.ids):
-        labels: dict[str, str] = {}
-        for i, f in enumerate(kb.features):
-            k = int(kb.instances[i, j])
-            label = kb.instance_label(i, k)
-            if label is not None and (i, k) not in hide:
-                labels[f.name] = label
-        if labels:
-            known[oid] = Answer.of(**labels)
-    return KnowledgeBase.from_scene(kb.scene, features=kb.features, known_objects=known)
-
-
-def _selection(kb: KnowledgeBase, query: Query) -> Selection:
-    """A Selection record for a verification question (it teaches nothing new: beta now)."""
+def _selection(kb: KnowledgeBase, query: Query, score: float) -> Selection:
+    """A Selection record for a verification question: it teaches nothing new (beta
+    now), and its score is core's verification measure (the labels at stake, times
+    gamma)."""
     from curiobot.core.measures import current_beta, denominator, gamma
     from curiobot.core.strategies import Selection
 
@@ -372,7 +334,7 @@ def _selection(kb: KnowledgeBase, query: Query) -> Selection:
         alpha=query.level,
         delta=beta * g,
         x=query.matches,
-        score=0.0,
+        score=score,
         strategy="verify",
         candidates=0,
         ranking=(),

@@ -84,6 +84,8 @@ class OracleError(ValueError):
 @dataclass(frozen=True, slots=True)
 class _Grammar:
     opening: tuple[str, ...]
+    verify_opening: tuple[str, ...]
+    articles: tuple[str, ...]
     of_the: tuple[str, ...]
     the: str
     joiner: str
@@ -123,6 +125,8 @@ class _Data:
     an_before: tuple[str, ...]
     natural: _Phrasings
     plain: _Phrasings
+    verify_yes: str
+    verify_no: str
 
 
 #: Fields a reply template may use (see oracle.toml).
@@ -161,6 +165,8 @@ def _data() -> _Data:
     voc, gram, art = doc["vocabulary"], doc["grammar"], doc["articles"]
     grammar = _Grammar(
         opening=_words(gram["opening"]),
+        verify_opening=_words(gram["verify_opening"]),
+        articles=tuple(gram["articles"]),
         of_the=_words(gram["of_the"]),
         the=gram["the"],
         joiner=gram["joiner"],
@@ -193,6 +199,8 @@ def _data() -> _Data:
         an_before=tuple(art["an_before"]),
         natural=_phrasings(doc["natural"], "natural"),
         plain=_phrasings(doc["plain"], "plain"),
+        verify_yes=doc["verify"]["yes"],
+        verify_no=doc["verify"]["no"],
     )
 
 
@@ -420,6 +428,51 @@ class _Reader:
             item, i = self._item(words, i, question)
             items.append(item)
         return qtype, Context(head, tuple(items), order)
+
+    def open_form(self, question: str) -> tuple[str, Description] | None:
+        """A yes/no verification question as its open question and the labels asked
+        about; None for an open question.
+
+        "Is the color of the circle below the star red?" is "What is the color
+        of the circle below the star?" asking about red; a noun label comes
+        after its article ("... a red star?", "... a red object?").
+        """
+        g = self.g
+        text = " ".join(question.split()).lower()
+        words = text[:-1].split() if text.endswith("?") else text.split()
+        if not _starts(words, 0, g.verify_opening):
+            return None
+        i = len(g.verify_opening)
+        if i >= len(words) or words[i] not in g.types:
+            raise self._error("a yes/no question must ask about a type", question)
+        qtype = g.types[words[i]]
+        if qtype == "object" or qtype == "shape":
+            cut = max((k for k, w in enumerate(words) if w in g.articles), default=-1)
+            if cut <= i:
+                raise self._error("the label asked about needs 'a' or 'an'", question)
+            label_words = words[cut + 1 :]
+        else:
+            # The longest adjective of that feature at the end ("light blue").
+            found = [
+                w
+                for w, f in self.adjectives
+                if f == qtype and len(w) < len(words) and tuple(words[-len(w) :]) == w
+            ]
+            if not found:
+                raise self._error(f"no {qtype} to ask about at its end", question)
+            label_words = list(max(found, key=len))
+            cut = len(words) - len(label_words)
+        if not label_words:
+            raise self._error("no label to ask about", question)
+        asked = self._describe(label_words, question) if qtype == "object" else None
+        if asked is None:
+            described = Description(((qtype, " ".join(label_words)),))
+            if qtype == "shape":
+                described = Description(shape=" ".join(label_words))
+        else:
+            described = asked
+        body = " ".join(words[i:cut])
+        return f"{' '.join(g.opening)} {body}?", described
 
     def _item_start(self, words: Sequence[str], i: int) -> bool:
         return any(_starts(words, i, p) for p in self.g.regions) or any(
@@ -653,8 +706,36 @@ class Oracle:
         """Reply to a question as the configured human would.
 
         Draws from the rng in a fixed order (guess, don't-know, noise per
-        label, phrasing), so that a seed fixes every reply.
+        label, phrasing), so that a seed fixes every reply. A yes/no
+        verification question draws exactly as its open question does: the
+        human works out the label it would give (noise included), then says
+        "yes" if that is the one asked about, else "no" and that label.
         """
+        verify = self._reader.open_form(question)
+        if verify is None:
+            return self._answer_open(question)
+        open_question, asked = verify
+        reply = self._answer_open(open_question)
+        if reply.outcome != "answered" or reply.labels is None:
+            return reply
+        data = _data()
+        if asked.fits(dict(reply.labels.features)):
+            text = data.verify_yes
+        else:
+            text = data.verify_no.format(reply=reply.text[:1].lower() + reply.text[1:])
+        return OracleReply(
+            text=text,
+            labels=reply.labels,
+            outcome=reply.outcome,
+            target=reply.target,
+            reading=reply.reading,
+            guessed=reply.guessed,
+            corrupted=reply.corrupted,
+            hedged=reply.hedged,
+        )
+
+    def _answer_open(self, question: str) -> OracleReply:
+        """`answer` for an open question ("What is the color of ...?")."""
         reading = self.read(question)
         matches = reading.matches
         if not matches:

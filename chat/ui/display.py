@@ -73,14 +73,16 @@ class Display(QuietObserver):
             self._point_at_target()
         self.renderer.robot(line)
         if line.kind == "known" and self._conversation is not None:
-            self.renderer.progress(self._conversation.engine.kb.percent, opening=True)
+            kb = self._conversation.engine.kb
+            self.renderer.progress(kb.percent, opening=True, labeled=kb.ls_count(), objects=kb.m)
 
     def on_reply(self, reply: Reply) -> None:
         if self.echo_replies:  # else the person's own typing is on screen already
             self.renderer.reply(reply.text)
 
     def on_knowledge(self, conversation: Conversation) -> None:
-        self.renderer.progress(conversation.engine.kb.percent)
+        kb = conversation.engine.kb
+        self.renderer.progress(kb.percent, labeled=kb.ls_count(), objects=kb.m)
 
     def on_end(self, conversation: Conversation, summary: Summary) -> None:
         self.renderer.end()

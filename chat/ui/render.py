@@ -42,7 +42,9 @@ class Renderer(Protocol):
     def robot(self, line: RobotLine) -> None: ...
     def reply(self, text: str) -> None: ...
     def notice(self, text: str) -> None: ...
-    def progress(self, percent: float, *, opening: bool = False) -> None: ...
+    def progress(
+        self, percent: float, *, opening: bool = False, labeled: int = 0, objects: int = 0
+    ) -> None: ...
     def opening(self, scene: SceneView) -> None: ...
     def drawing(self, image: np.ndarray) -> None: ...
     def known(self, view: KnownView) -> None: ...
@@ -87,9 +89,12 @@ class PlainDisplay:
     def notice(self, text: str) -> None:
         self._write(text)
 
-    def progress(self, percent: float, *, opening: bool = False) -> None:
+    def progress(
+        self, percent: float, *, opening: bool = False, labeled: int = 0, objects: int = 0
+    ) -> None:
         if not opening:  # the first line already says the knowledge %
-            self._write(ui_text.line("knowledge", percent=f"{percent:.0f}%"))
+            said = ui_text.line("knowledge", percent=f"{percent:.0f}%", labeled=labeled, objects=objects)
+            self._write(said)
 
     def opening(self, scene: SceneView) -> None:
         if scene.picture_line is not None:
@@ -191,7 +196,9 @@ class RichDisplay:
     def notice(self, text: str) -> None:
         self._print(self._text(text, "yellow"))
 
-    def progress(self, percent: float, *, opening: bool = False) -> None:
+    def progress(
+        self, percent: float, *, opening: bool = False, labeled: int = 0, objects: int = 0
+    ) -> None:
         from rich.progress_bar import ProgressBar
         from rich.table import Table
         from rich.text import Text
@@ -201,6 +208,7 @@ class RichDisplay:
             Text("Knowledge", style="dim"),
             ProgressBar(total=100.0, completed=percent, width=40, complete_style="green"),
             Text(f"{percent:.0f}%", style="bold"),
+            Text(ui_text.line("knowledge_objects", labeled=labeled, objects=objects), style="dim"),
         )
         self._print(grid)
 
