@@ -93,8 +93,8 @@ class PlainDisplay:
         self, percent: float, *, opening: bool = False, labeled: int = 0, objects: int = 0
     ) -> None:
         if not opening:  # the first line already says the knowledge %
-            said = ui_text.line("knowledge", percent=f"{percent:.0f}%", labeled=labeled, objects=objects)
-            self._write(said)
+            said = f"{percent:.0f}%"
+            self._write(ui_text.line("knowledge", percent=said, labeled=labeled, objects=objects))
 
     def opening(self, scene: SceneView) -> None:
         if scene.picture_line is not None:
