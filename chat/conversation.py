@@ -34,6 +34,7 @@ from curiobot.chat.commands import Command, Commands
 from curiobot.chat.messages import QuestionRecord, Reply, RobotLine, Summary, answer_of
 
 if TYPE_CHECKING:
+    from curiobot.chat.repair import Check, Repair
     from curiobot.core.answer import Answer
     from curiobot.core.knowledge import KnowledgeBase, Update
     from curiobot.core.strategies import Selection
@@ -153,6 +154,10 @@ class Policy:
     #: Replies the robot cannot use before it gives up on the question (0 = never);
     #: without a limit, a human who keeps saying "hello" would hold the robot forever.
     max_unusable: int = 3
+    #: Ask before learning a doubtful answer (chat.repair): a label that conflicts
+    #: with one held, a word in no vocabulary, a name that fits several labels
+    #: (chat and replay: on; batch: off, where the noise policy does the checking).
+    confirm: bool = True
 
 
 @dataclass
@@ -163,6 +168,12 @@ class _Turn:
     reask: bool
     asked_at: float
     unusable: int = 0
+    #: An answer waiting on checks (chat.repair), while the robot asks them.
+    repair: Repair | None = None
+
+
+#: `_respond`'s outcome while the robot asks checks about an answer (chat.repair).
+_CHECKING = "checking"
 
 
 class ConversationOver(RuntimeError):
@@ -260,10 +271,14 @@ class Conversation:
         if text.startswith("/") and reply.parse is None:
             self._command_text = text
             outcome = self._command(text)
+        elif turn.repair is not None:
+            outcome = self._check_reply(turn, reply)
         else:
             query = turn.selection.query
             parse = self.robot.understand(reply, query.type, query.text)
             outcome = self._respond(turn, reply.text, parse)
+            if outcome == _CHECKING:
+                return self._lines()
             if outcome is None:
                 turn.unusable += 1
                 self._unusable_replies += 1
@@ -395,12 +410,118 @@ class Conversation:
         return None
 
     def _answered(self, turn: _Turn, text: str, parse: Parse, answer: Answer) -> str:
-        """Teach the engine an answer to the pending question, and say what it taught."""
+        """Teach the engine an answer to the pending question, and say what it taught;
+        first ask about anything doubtful in it (chat.repair), if the policy says so."""
+        if self.policy.confirm and not turn.selection.query.is_verification:
+            from curiobot.chat import repair
+
+            target = turn.selection.query.target
+            pending = repair.plan(self.engine.kb, target, answer, parse, text)
+            if pending is not None:
+                turn.repair = pending
+                self.say("check", pending.current.text)
+                return _CHECKING
+        return self._teach(turn, text, parse, answer)
+
+    def _teach(self, turn: _Turn, text: str, parse: Parse, answer: Answer) -> str:
         update = self.engine.tell(answer)
         self.persist()
         self._record(turn, text, parse, "answered")
         learned = phrases.Learned.of(update, self.engine.kb)
         self.say("learned", learned.text, learned)
+        for conflict in phrases.conflict_lines(update):
+            self.say("conflict", conflict)
+        self.knowledge_changed()
+        return "answered"
+
+    def _check_reply(self, turn: _Turn, reply: Reply) -> str | None:
+        """A reply to a check (chat.repair): settle it, ask the next, or teach the answer.
+
+        Each settled check is a row of the event log (outcome "confirmed",
+        "denied" or "unclear", and the `check` it settled); the question's own
+        row follows when the answer is taught.
+        """
+        from curiobot.chat import repair
+
+        pending = turn.repair
+        assert pending is not None
+        check = pending.current
+        expect = "object" if check.feature == "object" else check.feature
+        parse = self.robot.understand(reply, expect, check.text)
+        said, label = repair.verdict(check, parse)
+        if said == "unclear":
+            pending.unclear += 1
+            self._unusable_replies += 1
+            limit = self.policy.max_unusable
+            if not limit or pending.unclear < limit:
+                if check.kind == repair.CHOICE:
+                    options = phrases.join_words(list(check.choices), "or")
+                    self.say("hint", phrases.line("check_choice_unclear", options=options))
+                else:
+                    self.say("hint", phrases.line("check_unclear"))
+                return None
+            said = "no"  # no clear yes after several tries: learn nothing doubtful
+        self._record(turn, reply.text, parse, "confirmed" if said == "yes" else "denied", check)
+        pending.checks.pop(0)
+        pending.unclear = 0
+        if said == "yes" and label is not None:
+            if check.kind == repair.CONFLICT:
+                assert check.instance is not None and check.known is not None
+                pending.relabels.append((check.feature, check.instance, label, check.known))
+            elif check.feature == "object":
+                pending.object = label
+            else:
+                pending.features[check.feature] = label
+        else:
+            self._refused(check)
+            if check.kind == repair.CONFLICT:
+                pending.kept.append(check)
+            more = answer_of(parse, self.engine.kb.features)
+            if not more.is_empty:
+                # "no, it's green": that is the answer now, checked like any other.
+                fresh = repair.plan(
+                    self.engine.kb, turn.selection.query.target, more, parse, reply.text
+                )
+                for name, value in (fresh.features if fresh else dict(more.features)).items():
+                    pending.features.setdefault(name, value)
+                if fresh is not None:
+                    pending.checks.extend(fresh.checks)
+        if pending.checks:
+            self.say("check", pending.current.text)
+            return None
+        return self._settled(turn, pending)
+
+    def _refused(self, check: Check) -> None:
+        from curiobot.chat import repair
+
+        if check.kind == repair.CONFLICT:
+            self.say("ack", phrases.line("check_kept", known=check.known, feature=check.feature))
+        elif check.kind == repair.NEW_WORD:
+            self.say("ack", phrases.line("check_word_refused", word=check.given))
+        else:
+            self.say("ack", phrases.line("check_choice_refused"))
+
+    def _settled(self, turn: _Turn, pending: Repair) -> str | None:
+        """Every check is settled: relabel what was confirmed, teach the rest."""
+        turn.repair = None
+        kb = self.engine.kb
+        answer = pending.answer()
+        if answer.is_empty and not pending.relabels and not pending.kept:
+            # Only a word or a choice, refused: the question still stands.
+            self.say("hint", phrases.hint_for("?", turn.selection.query.type))
+            return None
+        for feature, instance, label, _ in pending.relabels:
+            kb.relabel(feature, instance, label)
+        update = self.engine.tell(answer)
+        self.persist()
+        self._record(turn, pending.text, pending.parse, "answered")
+        for feature, instance, label, old in pending.relabels:
+            n = int(kb.instance_sizes[kb.feature_index(feature)][instance])
+            key = "relabeled_one" if n == 1 else "relabeled_many"
+            self.say("learned", phrases.line(key, feature=feature, label=label, old=old, n=n))
+        if update.learned or not pending.relabels:
+            learned = phrases.Learned.of(update, kb)
+            self.say("learned", learned.text, learned)
         for conflict in phrases.conflict_lines(update):
             self.say("conflict", conflict)
         self.knowledge_changed()
@@ -447,7 +568,14 @@ class Conversation:
         self.engine.fail(outcome)
         self._record(turn, reply, parse, outcome)
 
-    def _record(self, turn: _Turn, reply: str | None, parse: Parse | None, outcome: str) -> None:
+    def _record(
+        self,
+        turn: _Turn,
+        reply: str | None,
+        parse: Parse | None,
+        outcome: str,
+        check: Check | None = None,
+    ) -> None:
         now = self.clock()
         record = QuestionRecord(
             number=len(self.records) + 1,
@@ -460,6 +588,7 @@ class Conversation:
             asked_at=turn.asked_at,
             latency=None if reply is None else now - turn.asked_at,
             semantics=self.engine.reading,
+            check=None if check is None else check.to_json(),
         )
         self.records.append(record)
         for obs in self.observers:

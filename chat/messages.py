@@ -79,6 +79,10 @@ class QuestionRecord:
     latency: float | None
     #: The reading of context the question was chosen under ("paper" or "human").
     semantics: str = "paper"
+    #: A confirmation row (chat.repair): the check the reply settled ("kind",
+    #: "question", "feature", and "known"/"given" or "choices"); None on a
+    #: question's own row.
+    check: dict[str, Any] | None = None
 
     def to_json(self, *, scores: bool = True) -> dict[str, Any]:
         q = self.selection.query
@@ -109,6 +113,8 @@ class QuestionRecord:
             "time": self.asked_at,
             "latency": None if self.latency is None else round(self.latency, 4),
         }
+        if self.check is not None:
+            doc["check"] = self.check
         return doc
 
 

@@ -31,10 +31,17 @@ def percent(value: float) -> str:
     return f"{value:.0f}%"
 
 
-def join_words(words: list[str]) -> str:
+def join_words(words: list[str], conjunction: str = "and") -> str:
     if len(words) <= 1:
         return "".join(words)
-    return ", ".join(words[:-1]) + " and " + words[-1]
+    return ", ".join(words[:-1]) + f" {conjunction} " + words[-1]
+
+
+def with_article(label: str, noun: bool) -> str:
+    """A noun label with "a" or "an" ("a circle", "an octagon"); other labels as they are."""
+    if not noun or not label:
+        return label
+    return ("an " if label[:1] in "aeiou" else "a ") + label
 
 
 def known_summary(kb: KnowledgeBase) -> str:

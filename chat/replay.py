@@ -33,6 +33,7 @@ from curiobot.chat.transcript import (
 )
 
 if TYPE_CHECKING:
+    from curiobot.chat.conversation import ConversationEngine
     from curiobot.chat.session import ChatOptions, SessionContext
     from curiobot.core.engine import Engine
 
@@ -67,7 +68,7 @@ def _replay(transcript: Transcript, work: Path) -> ReplayResult:
     try:
         while True:
             engine, conversation = _session(transcript, header, kb_path, work)
-            state = _state_of(engine)
+            state = _state_of(engine, conversation.engine)
             if human is None:
                 human = ScriptedHuman(transcript, state)
             else:
@@ -146,6 +147,7 @@ def _options(transcript: Transcript, header: dict[str, str], kb: Path | None) ->
             kb=kb,
             max_level=int(header["max-level"]),
             reask=header["reask"] == "on",
+            verify=header["verify"] == "on",
             semantics=header["semantics"],
             **kwargs,  # type: ignore[arg-type]
         )
@@ -185,7 +187,12 @@ def _session(
             kb_file.close()
         raise TranscriptError(f"{transcript.path}:1: {exc}") from None
     saver = _ClosingSaver(kb_file, confine=work)
-    return engine, Conversation(Robot(engine), [saver], Policy(reask=options.reask))
+    conversing: ConversationEngine = engine
+    if options.verify:
+        from curiobot.chat.batch.verify import VerifyingEngine
+
+        conversing = VerifyingEngine(engine, max_level=options.max_level)
+    return engine, Conversation(Robot(conversing), [saver], Policy(reask=options.reask))
 
 
 class _ClosingSaver(KnowledgeSaver):
@@ -196,13 +203,13 @@ class _ClosingSaver(KnowledgeSaver):
         self.close()
 
 
-def _state_of(engine: Engine) -> Callable[[], State]:
+def _state_of(engine: Engine, conversing: ConversationEngine) -> Callable[[], State]:
     def state() -> State:
         kb = engine.kb
         return State(
             knowledge=kb.percent,
             known_labels=frozenset(kb.known_labels()),
-            asked=engine.questions,
+            asked=conversing.questions,  # verification questions included
             ambiguous=sum(1 for o in engine.outcomes if o == "ambiguous"),
             complete=kb.complete,
         )
@@ -283,6 +290,7 @@ def _header_for(context: SessionContext) -> dict[str, str]:
         "strategy": options.strategy,
         "seed": str(context.scene.seed),
         "reask": "on" if options.reask else "off",
+        "verify": "on" if options.verify else "off",
         "max-level": str(options.max_level),
         "semantics": options.semantics,
     }

@@ -33,7 +33,7 @@ from curiobot.scenes.bundled import PAPER_KNOWS
 if TYPE_CHECKING:
     import numpy as np
 
-    from curiobot.chat.conversation import Human
+    from curiobot.chat.conversation import ConversationEngine, Human
     from curiobot.chat.messages import Summary
     from curiobot.chat.persistence import EventLog, KnowledgeSaver
     from curiobot.chat.safeio import FileUse
@@ -74,6 +74,9 @@ class ChatOptions:
     png: Path | None = None
     max_level: int = 3
     reask: bool = True
+    #: Confirm every learned label with a yes/no verification question (the batch
+    #: noise policy, chat.batch.verify), for a teacher who may slip.
+    verify: bool = False
     #: Seconds between --oracle turns; None picks ORACLE_PACE in a terminal, 0 in a pipe.
     pace: float | None = None
 
@@ -344,10 +347,15 @@ def _assemble(
         max_level=options.max_level,
         reading=options.semantics,
     )
+    conversing: ConversationEngine = engine
+    if options.verify:
+        from curiobot.chat.batch.verify import VerifyingEngine
+
+        conversing = VerifyingEngine(engine, max_level=options.max_level)
     from curiobot.nlu import load_parser
 
     parser = BackgroundParser(load_parser)
-    robot = Robot(engine, parser)  # type: ignore[arg-type]  # a Parser once loaded
+    robot = Robot(conversing, parser)  # type: ignore[arg-type]  # a Parser once loaded
 
     view = _scene_view(scene, options, interactive, session_id)
     display = _display(view, options, interactive, stdout)

@@ -264,7 +264,8 @@ def play(
         speaker = human(prepared.truth)
     conversation = Conversation(
         Robot(engine, None if config.structured else parser),
-        policy=Policy(reask=config.reask, max_unusable=MAX_UNUSABLE),
+        # The noise policy, not a confirmation, checks answers in batch mode.
+        policy=Policy(reask=config.reask, max_unusable=MAX_UNUSABLE, confirm=False),
     )
     summary = conversation.run(speaker)
     records = tuple(conversation.records)

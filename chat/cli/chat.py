@@ -70,6 +70,12 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.add_argument(
         "--no-reask", action="store_true", help='do not re-ask about an object after "which one?"'
     )
+    p.add_argument(
+        "--verify",
+        action="store_true",
+        help='confirm each label learned with a yes/no question ("Is the color of ... red?"); '
+        "two agreeing answers make a label sure, as batch --noise does",
+    )
     p.add_argument("--kb", metavar="FILE", help="knowledge file: loaded now, saved after each step")
     p.add_argument("--log", metavar="FILE.jsonl", help="append one JSON line per question asked")
     p.add_argument("--png", metavar="FILE", help="where to write the scene's picture")
