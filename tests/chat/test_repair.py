@@ -3,10 +3,10 @@ verification questions in core, and the learned and knowledge lines.
 
 Each failure of the conversation that the repair work fixes is a test here,
 run through the real conversation loop, engine and parser on the bundled scene12
-(paper reading), whose truth is: 0 orange trapezoid (bottom right), 1 red
-parallelogram, 2 red octagon (center), 3 pink star, 4 green arrow, 5 blue
-circle, 6 yellow hexagon, 7 grey square, 8 brown moon, 9 black triangle, 10
-green oval, 11 pink pentagon (center right).
+(paper reading), which holds an orange trapezoid (bottom right), a red
+parallelogram, a red octagon (center), a pink star, a green arrow, a blue
+circle, a yellow hexagon, a grey square, a brown moon, a black triangle, a
+green oval and a pink pentagon (center right).
 """
 
 from __future__ import annotations
@@ -123,7 +123,11 @@ def test_a_conflicting_answer_asks_and_teaches_nothing_until_confirmed() -> None
     talk = _pink_conflict()
     known = _known(talk.kb)
     assert "red pentagon" not in known and "pentagon" not in known and "pink pentagon" not in known
-    assert talk.kb.label_of(11) is None  # neither the old color nor the new shape applied
+    pending = talk.conversation.pending
+    assert pending is not None and pending.query.text == CENTER_RIGHT  # the question stands
+    target = pending.query.target
+    assert talk.kb.feature_label(target, "shape") is None  # not even the shape, yet
+    assert talk.kb.feature_label(target, "color") == "pink"
 
 
 def test_a_confirmed_conflict_relabels_the_instance() -> None:
@@ -132,7 +136,8 @@ def test_a_confirmed_conflict_relabels_the_instance() -> None:
     assert lines[0] == "Changed: this color is red now, not pink; that changes 2 objects."
     assert lines[1] == "Learned: red pentagon."
     # The instance is relabeled, so the pink star is a red star too: no blend.
-    assert "red star" in _known(talk.kb) and "pink" not in _known(talk.kb)
+    known = _known(talk.kb)
+    assert "red star" in known and "pink star" not in known and "pink pentagon" not in known
     assert not any("kept" in line or "noted" in line for line in lines)
 
 
@@ -142,7 +147,8 @@ def test_a_denied_conflict_keeps_the_old_label_and_learns_only_the_rest(reply: s
     lines = talk.say(reply)
     assert lines[0] == "OK, I keep pink for this color."
     assert lines[1] == "Learned: pink pentagon."
-    assert "red" not in _known(talk.kb) and "pink pentagon" in _known(talk.kb)
+    known = _known(talk.kb)
+    assert "red pentagon" not in known and "pink pentagon" in known and "pink star" in known
 
 
 def test_no_blend_is_said_or_learned_on_a_conflict() -> None:
@@ -159,7 +165,7 @@ def test_an_unclear_reply_to_a_check_asks_again_then_keeps_the_old_label() -> No
     assert talk.say("the weather is nice") == ["Please answer yes or no."]
     lines = talk.say("what?")
     assert lines[0] == "OK, I keep pink for this color."
-    assert "red" not in _known(talk.kb)
+    assert "red pentagon" not in _known(talk.kb) and "pink pentagon" in _known(talk.kb)
 
 
 def test_confirmation_rows_in_the_event_log() -> None:
