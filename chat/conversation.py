@@ -428,7 +428,10 @@ class Conversation:
         self.persist()
         self._record(turn, text, parse, "answered")
         learned = phrases.Learned.of(update, self.engine.kb)
-        self.say("learned", learned.text, learned)
+        if turn.selection.query.is_verification and not learned.labels:
+            self.say("ack", phrases.VERIFY_CONFIRMED)
+        else:
+            self.say("learned", learned.text, learned)
         for conflict in phrases.conflict_lines(update):
             self.say("conflict", conflict)
         self.knowledge_changed()

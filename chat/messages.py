@@ -96,6 +96,8 @@ class QuestionRecord:
             "matches": q.matches,
             "semantics": self.semantics,
         }
+        if q.asserted:  # a yes/no verification question: the labels it asks about
+            doc["asserted"] = [list(p) for p in q.asserted]
         if scores:
             doc |= {
                 "beta": self.selection.beta,

@@ -324,3 +324,40 @@ def test_the_noise_policy_asks_core_verification_questions() -> None:
     assert checks, "the noise policy asked no verification question"
     assert all(r == "Yes." or r.startswith("No, ") for _, r in checks)
     assert any(r.startswith("No, ") for _, r in checks)  # noise 0.2 says some wrong labels
+
+
+# --------------------------------------------------------------------------- chat --verify
+
+
+def test_chat_verify_asks_a_yes_no_question_after_an_answer(tmp_path: Path) -> None:
+    import subprocess
+
+    from chat_driver import chat_env, curiobot
+
+    log = tmp_path / "log.jsonl"
+    run = subprocess.run(
+        [*curiobot(), "chat", "--semantics", "paper", "--verify", "--log", str(log)],
+        input="a red octagon\nyes\n/quit\n",
+        capture_output=True,
+        text=True,
+        timeout=120,
+        env=chat_env(tmp_path / "state"),
+    )
+    assert run.returncode == 0, run.stderr
+    lines = run.stdout.splitlines()
+    verify = "Is the label of the object in the center of the scene a red octagon?"
+    assert verify in lines
+    assert lines[lines.index(verify) + 1] == "Thanks, that confirms it."
+    rows = [json.loads(row) for row in log.read_text().splitlines()]
+    asked = next(r for r in rows if r["question"] == verify)
+    assert asked["asserted"] == [["color", "red"], ["shape", "octagon"]]
+    assert asked["outcome"] == "answered" and asked["reply"] == "yes"
+
+
+def test_chat_help_lists_verify() -> None:
+    import subprocess
+
+    from chat_driver import curiobot
+
+    run = subprocess.run([*curiobot(), "chat", "--help"], capture_output=True, text=True)
+    assert "--verify" in run.stdout and "yes/no" in run.stdout
