@@ -381,3 +381,63 @@ def test_oracle_never_imports_core() -> None:
         [sys.executable, "-c", code], capture_output=True, text=True, check=True
     ).stdout
     assert out.strip() == "[]"
+
+
+# --------------------------------------------------------------------------- yes/no questions
+
+
+@pytest.mark.parametrize(
+    ("question", "open_question"),
+    [
+        (
+            "Is the color of the object in the center of the scene orange?",
+            "What is the color of the object in the center of the scene?",
+        ),
+        (
+            "Is the shape of the green object a heart?",
+            "What is the shape of the green object?",
+        ),
+        (
+            "Is the label of the object to the left of the red circle an orange trapezoid?",
+            "What is the label of the object to the left of the red circle?",
+        ),
+        (
+            "Is the label of the object to the right of the red circle a red object?",
+            "What is the label of the object to the right of the red circle?",
+        ),
+    ],
+)
+def test_a_yes_no_question_draws_and_means_what_its_open_question_does(
+    question: str, open_question: str
+) -> None:
+    """The noise policy's results rest on this: a verification question's reply
+    names the same labels, from the same random numbers, as the open question's."""
+    scene = PLUS if "circle" in question else GRID
+    said = set()
+    for seed in range(30):
+        yes_no = oracle(scene, seed, noise=0.4).answer(question)
+        plain = oracle(scene, seed, noise=0.4).answer(open_question)
+        assert yes_no.outcome == plain.outcome == "answered"
+        assert yes_no.labels == plain.labels
+        assert yes_no.reading.question == open_question.lower()
+        assert (
+            yes_no.text == "Yes." or yes_no.text == "No, " + plain.text[:1].lower() + plain.text[1:]
+        )
+        said.add(yes_no.text == "Yes.")
+    assert said == {True, False}  # noise 0.4 over 30 seeds gives both
+
+
+def test_a_yes_no_question_is_answered_yes_only_for_the_true_label() -> None:
+    q = "Is the color of the object in the center of the scene {}?"
+    assert oracle(GRID).answer(q.format("orange")).text == "Yes."
+    assert oracle(GRID).answer(q.format("red")).text.startswith("No, ")
+    assert "orange" in oracle(GRID).answer(q.format("red")).text.lower()
+    assert (
+        oracle(GRID).answer("Is the shape of the green object an octagon?").text.startswith("No, ")
+    )
+    assert (
+        oracle(PLUS)
+        .answer("Is the label of the object in the center of the scene a red circle?")
+        .text
+        == "Yes."
+    )
