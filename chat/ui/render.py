@@ -140,6 +140,7 @@ class PlainDisplay:
 #: How RichDisplay styles each kind of robot line.
 LINE_STYLES: dict[str, str] = {
     "question": "bold",
+    "check": "bold",  # a yes/no or which-one question before learning (chat.repair)
     "reask": "italic",
     "learned": "green",
     "conflict": "yellow",
