@@ -31,11 +31,19 @@ from typing import TYPE_CHECKING, Protocol
 
 from curiobot.chat import phrases
 from curiobot.chat.commands import Command, Commands
-from curiobot.chat.messages import QuestionRecord, Reply, RobotLine, Summary, answer_of
+from curiobot.chat.messages import (
+    Pointing,
+    QuestionRecord,
+    Reply,
+    RobotLine,
+    Summary,
+    answer_of,
+)
 
 if TYPE_CHECKING:
     from curiobot.core.answer import Answer
     from curiobot.core.knowledge import KnowledgeBase, Update
+    from curiobot.core.queries import Query
     from curiobot.core.strategies import Selection
     from curiobot.nlu import Parse, Parser
 
@@ -59,6 +67,7 @@ class ConversationEngine(Protocol):
     def can_undo(self) -> bool: ...
 
     def ask(self, *, target: int | None = None) -> Selection | None: ...
+    def point(self, query: Query) -> Selection | None: ...
     def tell(self, answer: Answer) -> Update: ...
     def fail(self, outcome: str) -> None: ...
     def undo(self) -> bool: ...
@@ -148,6 +157,10 @@ class Policy:
     #: Replies the robot cannot use before it gives up on the question (0 = never);
     #: without a limit, a human who keeps saying "hello" would hold the robot forever.
     max_unusable: int = 3
+    #: When words fail, mark the object in the picture and ask about "the object I
+    #: marked": after a second "which one?" about it, and for an object no clear
+    #: question can name (chat: on; batch: off, it has no picture to show).
+    point: bool = False
 
 
 @dataclass
@@ -158,6 +171,8 @@ class _Turn:
     reask: bool
     asked_at: float
     unusable: int = 0
+    #: Why the robot marked the target in the picture (see QuestionRecord.pointed).
+    pointed: str | None = None
 
 
 class ConversationOver(RuntimeError):
@@ -193,6 +208,11 @@ class Conversation:
         self._out: list[RobotLine] = []
         self._unusable_replies = 0
         self._command_text = ""
+        #: "which one?" replies by target, and targets a pointed question failed on.
+        self._which_one: dict[int, int] = {}
+        self._point_declined: set[int] = set()
+        #: Labels the answers taught, in order (the end of a session lists them).
+        self._taught: list[str] = []
 
     @property
     def engine(self) -> ConversationEngine:
@@ -321,18 +341,23 @@ class Conversation:
 
     # ---- inside a step
 
-    def _next(self, reask_target: int | None) -> None:
-        """Pose the next question, or end the conversation."""
+    def _next(self, reask_target: int | None, *, avoid: int | None = None) -> None:
+        """Pose the next question (about another object than `avoid` if there is one),
+        or end the conversation."""
         if self.quit_requested:
             self._finish()
             return
-        selection = self.engine.ask(target=reask_target)
+        if avoid is not None:
+            selection = self.engine.ask(avoid=avoid)  # type: ignore[call-arg]
+        else:
+            selection = self.engine.ask(target=reask_target)
         if selection is None and reask_target is not None:
             # No other question about that object (the human reading bars every
             # wording of a failed question): move on to another.
             selection = self.engine.ask()
         if selection is None:
-            self._finish()
+            if not self._point_at_indescribable():
+                self._finish()
             return
         reask = selection.query.target == reask_target
         self.last_selection = selection
@@ -344,8 +369,60 @@ class Conversation:
     def _resolved(self, turn: _Turn, outcome: str) -> None:
         self._turn = None
         self.curve.append(self.engine.kb.percent)
-        again = outcome == "ambiguous" and self.policy.reask
-        self._next(turn.selection.query.target if again else None)
+        target = turn.selection.query.target
+        if turn.pointed is not None and outcome != "answered":
+            self._point_declined.add(target)  # pointing did not help: never again
+        elif outcome == "ambiguous" and self._point_after_which_one(turn):
+            return
+        again = outcome == "ambiguous" and self.policy.reask and turn.pointed is None
+        # /skip: "another one, please", not the same object in other words.
+        avoid = target if outcome == "skipped" else None
+        self._next(target if again else None, avoid=avoid)
+
+    # ---- pointing (Policy.point): the observers draw the mark, the loop asks
+
+    def point(self, target: int, type_: str, why: str) -> bool:
+        """Mark `target` in the picture and ask about "the object I marked".
+
+        The "point" line carries a `Pointing` view for the display (which draws
+        the mark) and the log; the question is posed and counted like any
+        other. False when the run is over (the engine poses no more questions).
+        """
+        selection = self.engine.point(_pointed_query(target, type_))
+        if selection is None:
+            return False
+        self.last_selection = selection
+        self.say("point", phrases.line(f"point_{why}"), Pointing(target, why))
+        self.say("question", selection.query.text)
+        self._turn = _Turn(selection, True, self.clock(), pointed=why)
+        return True
+
+    def point_at_pending(self) -> bool:
+        """/point: mark the pending question's object; the question itself stands."""
+        turn = self._turn
+        if turn is None:
+            return False
+        target = turn.selection.query.target
+        turn.pointed = turn.pointed or "asked"
+        self.say("point", phrases.line("point_asked"), Pointing(target, "asked"))
+        return True
+
+    def _point_after_which_one(self, turn: _Turn) -> bool:
+        """A second "which one?" about one object: show it instead of saying it again."""
+        target = turn.selection.query.target
+        self._which_one[target] = self._which_one.get(target, 0) + 1
+        if not self.policy.point or self._which_one[target] < 2 or self.quit_requested:
+            return False
+        return self.point(target, turn.selection.query.type, "which_one")
+
+    def _point_at_indescribable(self) -> bool:
+        """No clear question is left: point at an object no words can name, if any."""
+        if not self.policy.point or self.quit_requested:
+            return False
+        if self.engine.stop_reason != "no_candidates":
+            return False
+        stuck = [t for t in self.engine.indescribable() if t not in self._point_declined]
+        return bool(stuck) and self.point(stuck[0], "object", "indescribable")
 
     def _finish(self) -> None:
         if not self.quit_requested and self.engine.stop_reason == "no_candidates":
@@ -355,8 +432,14 @@ class Conversation:
         summary = self._summary()
         self.summary = summary
         self.say("summary", phrases.summary_line(summary))
+        self.say("learned_list", phrases.learned_list(self._still_known(self._taught)))
         for obs in self.observers:
             obs.on_end(self, summary)
+
+    def _still_known(self, labels: list[str]) -> list[str]:
+        """Of the labels taught, those /undo or /forget did not take back."""
+        known = set(self.engine.kb.known_labels())
+        return [w for w in labels if w in known or all(p in known for p in w.split())]
 
     def _respond(self, turn: _Turn, text: str, parse: Parse) -> str | None:
         """Act on what a reply says; None means the question still stands."""
@@ -369,6 +452,7 @@ class Conversation:
                 self.persist()
                 self._record(turn, text, parse, "answered")
                 learned = phrases.Learned.of(update)
+                self._taught.extend(w for w in learned.labels if w not in self._taught)
                 self.say("learned", learned.text, learned)
                 for conflict in phrases.conflict_lines(update):
                     self.say("conflict", conflict)
@@ -426,6 +510,7 @@ class Conversation:
             asked_at=turn.asked_at,
             latency=None if reply is None else now - turn.asked_at,
             semantics=self.engine.reading,
+            pointed=turn.pointed,
         )
         self.records.append(record)
         for obs in self.observers:
@@ -455,6 +540,8 @@ class Conversation:
             unusable=outcomes.count("unusable"),
             unanswered=outcomes.count("quit") + outcomes.count("withdrawn"),
             unusable_replies=self._unusable_replies,
+            pointed=sum(1 for r in self.records if r.pointed is not None),
+            withdrawn=outcomes.count("withdrawn"),
         )
 
     # ---- the conversation's own commands
@@ -462,6 +549,7 @@ class Conversation:
     def _own_commands(self) -> tuple[Command, ...]:
         return (
             Command("skip", _skip),
+            Command("point", _point),
             Command("undo", _undo),
             Command("forget", _forget, complete=_forgettable),
             Command("quit", _quit),
@@ -472,6 +560,19 @@ def _skip(conversation: Conversation, argument: str) -> str:
     outcome = conversation.withdraw("skipped")
     conversation.say("ack", phrases.SKIPPED)
     return outcome
+
+
+def _point(conversation: Conversation, argument: str) -> None:
+    conversation.point_at_pending()
+
+
+def _pointed_query(target: int, type_: str) -> Query:
+    """The question about a marked object: no context, a wording of its own (phrases.toml)."""
+    from curiobot.core.queries import Context, Query, templates
+
+    word = templates().types.get(type_, type_)
+    text = phrases.line("pointed_question", type=word)
+    return Query(type_, target, Context((), (), None), 0, 1, text, "pointed")
 
 
 def _quit(conversation: Conversation, argument: str) -> str:

@@ -65,6 +65,18 @@ def answer_of(parse: Parse, features: Sequence[FeatureType]) -> Answer:
 
 
 @dataclass(frozen=True, slots=True)
+class Pointing:
+    """The view of a "point" line: the robot marks object `target` in the picture.
+
+    `why` is "asked" (/point), "which_one" (a second "which one?") or
+    "indescribable" (no clear question can name the object).
+    """
+
+    target: int
+    why: str
+
+
+@dataclass(frozen=True, slots=True)
 class QuestionRecord:
     """One posed question and what came of it: a row of the --log event log."""
 
@@ -79,6 +91,9 @@ class QuestionRecord:
     latency: float | None
     #: The reading of context the question was chosen under ("paper" or "human").
     semantics: str = "paper"
+    #: Why the robot marked the target in the picture for this question, if it did:
+    #: "asked" (/point), "which_one" (a second "which one?") or "indescribable".
+    pointed: str | None = None
 
     def to_json(self, *, scores: bool = True) -> dict[str, Any]:
         q = self.selection.query
@@ -105,6 +120,7 @@ class QuestionRecord:
             # The same object `curiobot parse` prints for the reply.
             "parse": None if self.parse is None else self.parse.to_json(),
             "outcome": self.outcome,
+            "pointed": self.pointed,
             "knowledge": round(self.knowledge, 4),
             "time": self.asked_at,
             "latency": None if self.latency is None else round(self.latency, 4),
@@ -132,6 +148,10 @@ class Summary:
     unanswered: int = 0
     #: Replies the robot could not use (it answered with a hint or the help line).
     unusable_replies: int = 0
+    #: Questions for which the robot marked its object in the picture (chat only).
+    pointed: int = 0
+    #: Of `unanswered`, those withdrawn by /undo or /forget (not left by the human).
+    withdrawn: int = 0
 
     @property
     def failed(self) -> int:

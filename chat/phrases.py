@@ -38,7 +38,11 @@ def join_words(words: list[str]) -> str:
 
 
 def known_summary(kb: KnowledgeBase) -> str:
-    """What the robot knows at the start, in one line."""
+    """What the robot knows at the start: first what it sees in this scene, then the rest.
+
+    White and black (the background and outlines, known from the start) are
+    not mentioned: they name nothing a person would teach.
+    """
     known = kb.initial_summary()
     # What it was told, then what it recognises here from earlier sessions.
     labeled = (kb.label_of(i) for i in kb.labeled_objects)
@@ -53,8 +57,17 @@ def known_summary(kb: KnowledgeBase) -> str:
     words = objects + loose
     if not words:
         return line("known_nothing")
-    what = join_words(words) + f" (knowledge {percent(kb.percent)})"
-    return line("known", what=what)
+    here_labels = {kb.label_of(i) for i in kb.ids}
+    here_labels |= {kb.feature_label(i, f.name) for i in kb.ids for f in kb.features}
+    here = [w for w in words if w in here_labels]
+    elsewhere = [w for w in words if w not in here_labels]
+    if here:
+        text = line("known_here", what=join_words(here), percent=percent(kb.percent))
+    else:
+        text = line("known_none_here", percent=percent(kb.percent))
+    if elsewhere:
+        text += " " + line("known_elsewhere", what=join_words(elsewhere))
+    return text
 
 
 @dataclass(frozen=True, slots=True)
@@ -116,11 +129,23 @@ def summary_line(summary: Summary) -> str:
         percent=percent(summary.knowledge),
         seconds=seconds,
     )
-    if summary.unanswered:
-        text += " " + line("summary_unanswered", n=summary.unanswered)
+    # Questions withdrawn by /undo or /forget were the person's doing, not left open.
+    if summary.unanswered - summary.withdrawn > 0:
+        text += " " + line("summary_open")
+    if summary.pointed == 1:
+        text += " " + line("summary_pointed_one")
+    elif summary.pointed > 1:
+        text += " " + line("summary_pointed", n=summary.pointed)
     if summary.complete:
         text = line("summary_complete") + " " + text
     return text
+
+
+def learned_list(labels: list[str]) -> str:
+    """The end of a session: what it taught, in the order it was taught."""
+    if not labels:
+        return line("learned_list_none")
+    return line("learned_list", labels=join_words(labels))
 
 
 def indescribable(n: int) -> str:

@@ -146,6 +146,7 @@ def _options(transcript: Transcript, header: dict[str, str], kb: Path | None) ->
             kb=kb,
             max_level=int(header["max-level"]),
             reask=header["reask"] == "on",
+            pointing=header["point"] == "on",
             semantics=header["semantics"],
             **kwargs,  # type: ignore[arg-type]
         )
@@ -185,7 +186,8 @@ def _session(
             kb_file.close()
         raise TranscriptError(f"{transcript.path}:1: {exc}") from None
     saver = _ClosingSaver(kb_file, confine=work)
-    return engine, Conversation(Robot(engine), [saver], Policy(reask=options.reask))
+    policy = Policy(reask=options.reask, point=options.pointing)
+    return engine, Conversation(Robot(engine), [saver], policy)
 
 
 class _ClosingSaver(KnowledgeSaver):
@@ -283,6 +285,7 @@ def _header_for(context: SessionContext) -> dict[str, str]:
         "strategy": options.strategy,
         "seed": str(context.scene.seed),
         "reask": "on" if options.reask else "off",
+        "point": "on" if options.pointing else "off",
         "max-level": str(options.max_level),
         "semantics": options.semantics,
     }

@@ -74,6 +74,10 @@ class ChatOptions:
     png: Path | None = None
     max_level: int = 3
     reask: bool = True
+    #: Mark the object in the picture when words fail (--no-point turns it off).
+    pointing: bool = True
+    #: Draw in color (--no-color and NO_COLOR turn it off: the scene is listed as text).
+    color: bool = True
     #: Seconds between --oracle turns; None picks ORACLE_PACE in a terminal, 0 in a pipe.
     pace: float | None = None
 
@@ -312,12 +316,17 @@ def _check_files(options: ChatOptions, outputs: Sequence[FileUse]) -> None:
         check_output_path(options.png, "picture", make_parents=True)
         uses.append(FileUse("--png", options.png, written=True))
         uses.append(FileUse("--png (labeled copy)", _known_png(options.png), written=True))
+        uses.append(FileUse("--png (marked copy)", _pointed_png(options.png), written=True))
     uses.extend(outputs)
     check_distinct(uses)
 
 
 def _known_png(png: Path) -> Path:
     return png.with_name(png.stem + "-known.png")
+
+
+def _pointed_png(png: Path) -> Path:
+    return png.with_name(png.stem + "-marked.png")
 
 
 def _assemble(
@@ -364,7 +373,8 @@ def _assemble(
     # Extra observers (a transcript recorder, ...) plug in here, after the built-in ones.
     observers.extend(factory(context) for factory in extra_observers)
 
-    conversation = Conversation(robot, observers, Policy(reask=options.reask), clock=clock)
+    policy = Policy(reask=options.reask, point=options.pointing)
+    conversation = Conversation(robot, observers, policy, clock=clock)
     display.bind(conversation)
     human = _human(options, scene, interactive, stdin, display, conversation)
     return ChatSession(options, conversation, human, display, saver, log, session_id, parser)
@@ -444,10 +454,11 @@ def load_scene_file(name: str | Path) -> Scene | PerceivedScene:
 def _scene_view(
     scene: LoadedScene, options: ChatOptions, interactive: bool, session_id: str
 ) -> SceneView:
-    """Where the PNGs go: --png if given, else a private temp dir (terminal only).
+    """Where the PNGs go: --png and its siblings if given, else a private temp dir.
 
-    A piped run writes no picture unless asked (--png, /known, /scene), so
-    scripts and tests leave nothing behind.
+    The scene's picture is always written and its path printed, in a pipe too
+    (`| tee`), so that the person can open it. The temp dir goes at exit, so
+    scripts and tests leave nothing behind; --png keeps the pictures.
     """
     from curiobot.chat.safeio import make_parent, reason, remove_at_exit
     from curiobot.chat.ui.views import SceneView
@@ -455,17 +466,27 @@ def _scene_view(
 
     # Removed when the program ends: a temp folder per session would pile up.
     scratch = remove_at_exit(Path(tempfile.gettempdir()) / f"curiobot-{session_id}")
-    png = options.png
-    if png is None and (interactive or options.point):
-        png = scratch / "scene.png"
-    known = _known_png(png) if png is not None else scratch / "known.png"
-    view = SceneView(scene.image, scene.perceived, scene.source, png, known, options.point)
+    temporary = options.png is None
+    png = scratch / "scene.png" if options.png is None else options.png
+    known = scratch / "known.png" if options.png is None else _known_png(png)
+    pointed = scratch / "marked.png" if options.png is None else _pointed_png(png)
+    view = SceneView(
+        scene.image,
+        scene.perceived,
+        scene.source,
+        png,
+        known,
+        options.point,
+        grid=True,  # the chat's questions name the 3 x 3 regions
+        pointed_png=pointed,
+        temporary=temporary,
+    )
     if png is not None:
         from curiobot.scenes.render import write_png
 
         make_parent(png, "picture")
         try:
-            write_png(scene.image, png)
+            write_png(view.picture(), png)
         except OSError as exc:
             raise UsageError(f"cannot write picture {png}: {reason(exc)}") from None
         except SceneError as exc:
@@ -483,11 +504,18 @@ def _display(view: SceneView, options: ChatOptions, interactive: bool, stdout: I
     else:
         from rich.console import Console
 
-        console = Console(file=stdout, highlight=False)
-        if console.color_system is not None:
+        no_color = not options.color or None  # None: rich reads NO_COLOR itself
+        console = Console(file=stdout, highlight=False, no_color=no_color)
+        if console.color_system is not None and not console.no_color:
             # The drawing needs 24-bit color; rich only guesses it from $COLORTERM.
             console = Console(file=stdout, highlight=False, color_system="truecolor")
-        renderer = RichDisplay(console)
+        color = console.color_system is not None and not console.no_color
+        graphics = False
+        if color:
+            from curiobot.chat.ui.graphics import image_renderable
+
+            graphics = image_renderable() is not None
+        renderer = RichDisplay(console, color=color, graphics=graphics)
     return Display(view, renderer, study=options.study, echo_replies=options.oracle)
 
 

@@ -35,6 +35,7 @@ HEADER_DEFAULTS: dict[str, str] = {
     "strategy": "proposed",
     "seed": "0",
     "reask": "on",
+    "point": "on",
     "max-level": "3",
     "semantics": "human",
     "kb": "",
@@ -114,7 +115,9 @@ _ASKED = re.compile(r"^asked\s*(?P<op>>=|<=|==|=|>|<)?\s*(?P<n>\d+)(?:\s+questio
 _RESTART = re.compile(r"^restart(?:\s*:\s*(?P<text>.*))?$")
 _MODES = {":": "exact", "~": "contains", "/": "regex", "!": "not"}
 #: Header keys a restart may change (the knowledge file always carries over).
-RESTART_KEYS = ("scene", "knows", "features", "strategy", "seed", "reask", "max-level", "semantics")
+RESTART_KEYS = (
+    "scene", "knows", "features", "strategy", "seed", "reask", "point", "max-level", "semantics",
+)  # fmt: skip
 
 
 def parse_transcript(path: str | Path, text: str | None = None) -> Transcript:
@@ -148,7 +151,7 @@ def parse_transcript(path: str | Path, text: str | None = None) -> Transcript:
         )
     if not any(s.kind == "human" for s in steps) and not any(s.kind == "robot" for s in steps):
         raise TranscriptError(f"{p}:1: the transcript has no human or robot lines")
-    for key in ("seed", "max-level", "reask", "semantics", "features"):
+    for key in ("seed", "max-level", "reask", "point", "semantics", "features"):
         problem = _bad_setting(key, header[key])
         if problem:
             raise TranscriptError(f"{p}:{header_lines.get(key, 1)}: {problem}")
@@ -175,8 +178,8 @@ def _bad_setting(key: str, value: str) -> str | None:
     """What is wrong with a header (or restart) setting that must be a number or on/off."""
     if key in ("seed", "max-level") and not _NUMBER.fullmatch(value):
         return f"'{key}:' must be a whole number from 0 up, got {value!r}"
-    if key == "reask" and value not in ("on", "off"):
-        return f"'reask:' must be on or off, got {value!r}"
+    if key in ("reask", "point") and value not in ("on", "off"):
+        return f"'{key}:' must be on or off, got {value!r}"
     if key == "semantics" and value not in ("human", "paper"):
         return f"'semantics:' must be human or paper, got {value!r}"
     if key == "features":

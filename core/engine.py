@@ -29,7 +29,7 @@ from curiobot.core.answer import Answer
 from curiobot.core.errors import KnowledgeError
 from curiobot.core.knowledge import KnowledgeBase, Update
 from curiobot.core.measures import beta_table, gain_table
-from curiobot.core.queries import MAX_LEVEL
+from curiobot.core.queries import MAX_LEVEL, Query
 from curiobot.core.readings import candidate_index
 from curiobot.core.strategies import (
     Candidates,
@@ -45,6 +45,8 @@ from curiobot.core.strategies import (
 
 __all__ = ["Engine", "Selection", "Update"]
 
+#: The row of a pointed question (Engine.point): no row of the candidate index.
+_POINTED = -1
 #: A run stops after this many questions per object (SPEC section 2).
 QUESTIONS_PER_OBJECT = 10
 
@@ -163,13 +165,16 @@ class Engine:
             self._tables = (version, beta_table(self._kb), _Lazy(self._kb))
         return self._tables[1], self._tables[2]
 
-    def ask(self, *, target: int | None = None) -> Selection | None:
+    def ask(self, *, target: int | None = None, avoid: int | None = None) -> Selection | None:
         """Pose the next question, or return None when the run has ended.
 
         With `target` (an object id), re-ask about that object: among its
         remaining candidates, the one with the fewest matches (then the
         strategy's chain). None then means that object has no candidate left,
-        and does not end the run. A question still pending is marked "skipped".
+        and does not end the run. With `avoid` (an object id), prefer questions
+        about any other object (the chat's /skip: "another one, please"); that
+        object is asked about only when no other is left. A question still
+        pending is marked "skipped".
         """
         if self._pending is not None:
             self.fail("skipped")
@@ -186,6 +191,10 @@ class Engine:
                 self._stop = "no_candidates"
             return None
         self._stop = None
+        if avoid is not None and target is None:
+            others = np.flatnonzero(self._index.targets[rows] != self._kb.index_of(avoid))
+            if len(others):
+                rows, types = rows[others], types[others]
         cand = self._candidates(rows, types)
         if target is not None:
             # Fewest matches first: the chat re-asks after "which one?".
@@ -201,6 +210,34 @@ class Engine:
         )
         self._questions += 1
         self._pending = _Pending(selection, int(rows[chosen]), int(types[chosen]))
+        return selection
+
+    def point(self, query: Query) -> Selection | None:
+        """Pose a question the human is shown rather than told: the chat marks
+        `query.target` in the picture and asks about "the object I marked".
+
+        It is no candidate of the index (no context can name the object
+        clearly), so it has no scores beyond x = 1; it counts as a question
+        posed, and failing it bars no candidate. None when the run is over
+        (complete, or out of questions).
+        """
+        if self._pending is not None:
+            self.fail("skipped")
+        if self._kb.complete:
+            self._stop = "complete"
+            return None
+        if self._questions >= self.max_questions:
+            self._stop = "max_questions"
+            return None
+        self._kb.index_of(query.target)  # an unknown id raises here, not at tell
+        scored = Scored(
+            query=query, beta=0.0, beta_exact=0, gamma=0.5, alpha=query.level, delta=0.0,
+            x=1, score=0.0,
+        )  # fmt: skip
+        selection = Selection.of(scored, strategy="point", candidates=1, ranking=(scored,))
+        self._stop = None
+        self._questions += 1
+        self._pending = _Pending(selection, _POINTED, _POINTED)
         return selection
 
     def _candidates(self, rows: np.ndarray, types: np.ndarray) -> Candidates:
@@ -262,7 +299,7 @@ class Engine:
         update = self._kb.apply(target, answer)
         # An answer about another object (a correction) leaves the pending question.
         if pending is not None and pending.selection.query.target == target:
-            if not update.changed:
+            if not update.changed and pending.row != _POINTED:
                 self._index.mark_failed(pending.row, pending.type_code)
             self._pending = None
         return update
@@ -271,7 +308,8 @@ class Engine:
         """Mark the pending question failed with an outcome such as "ambiguous"."""
         if self._pending is None:
             raise KnowledgeError("no question is pending")
-        self._index.mark_failed(self._pending.row, self._pending.type_code)
+        if self._pending.row != _POINTED:
+            self._index.mark_failed(self._pending.row, self._pending.type_code)
         self._outcomes[str(outcome)] += 1
         self._pending = None
 

@@ -99,27 +99,80 @@ def write_png(image: np.ndarray, path: str | Path) -> None:
         raise SceneError(f"cannot write {path}: {exc.strerror or exc}") from None
 
 
+#: Light text with a dark outline: readable on white and on every shape color.
+_TEXT_FILL = (255, 255, 255)
+_TEXT_EDGE = (20, 20, 20)
+#: The pointing marker: a thick ring in two tones (black and white), so that it
+#: stands out on white, on any shape color, and in a grey-scale copy too.
+_MARK_DARK = (20, 20, 20)
+_MARK_LIGHT = (255, 255, 255)
+_MARK_ACCENT = (255, 0, 255)  # magenta: no palette color, seen at a glance in color
+#: The 3 x 3 grid of the region questions: a faint grey that no shape is drawn in.
+_GRID = (200, 200, 200)
+
+
 def annotate(image: np.ndarray, items: Sequence[tuple[float, float, str]]) -> np.ndarray:
     """A copy of `image` with each text drawn centered at its point.
 
-    Text is dark on a white halo, so that it stays readable on any shape color.
+    Light text with a dark outline, so that it stays readable on any shape
+    color: on black, blue or red shapes as on the white background.
     """
     out = image.copy()
     font = cv2.FONT_HERSHEY_SIMPLEX
-    size = max(0.35, min(0.6, out.shape[1] / 1400))
+    size = max(0.4, min(0.6, out.shape[1] / 1200))
     for x, y, text in items:
         (tw, th), _ = cv2.getTextSize(text, font, size, 1)
         org = (round(x - tw / 2), round(y + th / 2))
-        cv2.putText(out, text, org, font, size, _WHITE, 4, cv2.LINE_AA)
-        cv2.putText(out, text, org, font, size, (20, 20, 20), 1, cv2.LINE_AA)
+        cv2.putText(out, text, org, font, size, _TEXT_EDGE, 4, cv2.LINE_AA)
+        cv2.putText(out, text, org, font, size, _TEXT_FILL, 1, cv2.LINE_AA)
+    return out
+
+
+def grid(image: np.ndarray) -> np.ndarray:
+    """A copy of `image` with the 3 x 3 grid of the region questions drawn faintly.
+
+    Dashed light grey lines: they show where "the top left corner of the scene"
+    ends without hiding any shape.
+    """
+    out = image.copy()
+    h, w = out.shape[:2]
+    dash, gap = max(4, w // 80), max(3, w // 120)
+    for k in (1, 2):
+        x = round(k * w / 3)
+        for y0 in range(0, h, dash + gap):
+            cv2.line(out, (x, y0), (x, min(h - 1, y0 + dash)), _GRID, 1)
+        y = round(k * h / 3)
+        for x0 in range(0, w, dash + gap):
+            cv2.line(out, (x0, y), (min(w - 1, x0 + dash), y), _GRID, 1)
     return out
 
 
 def mark(image: np.ndarray, x: float, y: float, radius: float) -> np.ndarray:
-    """A copy of `image` with a ring around (x, y): the object a demo points at."""
+    """A copy of `image` with a marker around (x, y): the object the robot points at.
+
+    A ring in dark, light and magenta bands, and an arrow from outside the ring,
+    so that it stands out on any background, in color and without.
+    """
     out = image.copy()
-    center = (round(x * (1 << _SHIFT)), round(y * (1 << _SHIFT)))
-    r = round(radius * (1 << _SHIFT))
-    cv2.circle(out, center, r, _WHITE, 5, cv2.LINE_AA, _SHIFT)
-    cv2.circle(out, center, r, (20, 20, 20), 2, cv2.LINE_AA, _SHIFT)
+    h, w = out.shape[:2]
+    scale = 1 << _SHIFT
+    thick = max(2, round(min(w, h) / 160))
+    center = (round(x * scale), round(y * scale))
+    r = round(radius * scale)
+    cv2.circle(out, center, r, _MARK_LIGHT, 3 * thick + 2, cv2.LINE_AA, _SHIFT)
+    cv2.circle(out, center, r, _MARK_DARK, 2 * thick, cv2.LINE_AA, _SHIFT)
+    cv2.circle(out, center, r, _MARK_ACCENT, thick, cv2.LINE_AA, _SHIFT)
+    # The arrow comes in from the side with more room, pointing at the ring.
+    dx = -1.0 if x > w / 2 else 1.0
+    dy = -1.0 if y > h / 2 else 1.0
+    norm = 2**-0.5
+    tip = (x + dx * norm * (radius + 2 * thick), y + dy * norm * (radius + 2 * thick))
+    length = max(24.0, radius * 1.2)
+    tail = (tip[0] + dx * norm * length, tip[1] + dy * norm * length)
+
+    def px(p: tuple[float, float]) -> tuple[int, int]:
+        return round(p[0] * scale), round(p[1] * scale)
+
+    for color, t in ((_MARK_LIGHT, 3 * thick + 2), (_MARK_DARK, 2 * thick), (_MARK_ACCENT, thick)):
+        cv2.arrowedLine(out, px(tail), px(tip), color, t, cv2.LINE_AA, _SHIFT, 0.35)
     return out

@@ -76,6 +76,17 @@ def add_parser(subparsers: argparse._SubParsersAction[argparse.ArgumentParser]) 
     p.add_argument(
         "--point", action="store_true", help="circle the object asked about in the picture (demo)"
     )
+    p.add_argument(
+        "--no-point",
+        action="store_true",
+        help='never mark the object in the picture (after a second "which one?", or for an '
+        "object no clear question can name)",
+    )
+    p.add_argument(
+        "--no-color",
+        action="store_true",
+        help="no color: list the scene's objects as text instead of drawing it (as NO_COLOR=1)",
+    )
     p.add_argument("--oracle", action="store_true", help="let the simulated human answer (demo)")
     p.add_argument(
         "--pace", type=float, metavar="SECONDS", help="pause between --oracle turns (default 0.8)"
@@ -129,7 +140,14 @@ def options_from(args: argparse.Namespace) -> ChatOptions:
         return None if value is None else Path(value).expanduser()
 
     paths = {name: path(getattr(args, name)) for name in ("image", "kb", "log", "png")}
-    return options_of(ChatOptions, args, **paths, reask=not args.no_reask)
+    return options_of(
+        ChatOptions,
+        args,
+        **paths,
+        reask=not args.no_reask,
+        pointing=not args.no_point,
+        color=not args.no_color,
+    )
 
 
 def run(args: argparse.Namespace) -> int:

@@ -19,6 +19,7 @@ from typing import TYPE_CHECKING
 
 from curiobot.chat.commands import Command
 from curiobot.chat.conversation import QuietObserver
+from curiobot.chat.messages import Pointing
 from curiobot.chat.ui import text as ui_text
 from curiobot.chat.ui import views
 
@@ -64,7 +65,14 @@ class Display(QuietObserver):
 
     def start(self) -> None:
         """Before the first question: the scene, its PNG, how to get help."""
-        self.renderer.opening(self.view)
+        self.renderer.opening(self.view, self.view.picture(), self._listing())
+
+    def _listing(self, marked: int | None = None) -> views.ListingView:
+        """The scene as text, with what the robot knows now (for screens without color)."""
+        conversation = self._conversation
+        if conversation is None:
+            raise RuntimeError("the display is not bound to a conversation")
+        return views.listing_view(conversation.engine.kb, self.view.perceived, marked=marked)
 
     # ---- observer events
 
@@ -74,6 +82,8 @@ class Display(QuietObserver):
         self.renderer.robot(line)
         if line.kind == "known" and self._conversation is not None:
             self.renderer.progress(self._conversation.engine.kb.percent, opening=True)
+        if line.kind == "point" and isinstance(line.view, Pointing):
+            self._show_pointing(line.view.target)
 
     def on_reply(self, reply: Reply) -> None:
         if self.echo_replies:  # else the person's own typing is on screen already
@@ -83,7 +93,24 @@ class Display(QuietObserver):
         self.renderer.progress(conversation.engine.kb.percent)
 
     def on_end(self, conversation: Conversation, summary: Summary) -> None:
+        """The final labeled picture: a session that ends complete leaves no time for /known."""
+        from curiobot.scenes.render import annotate
+
+        kb = conversation.engine.kb
+        if views.captions(kb, self.view.perceived):
+            picture = annotate(self.view.picture(), views.captions(kb, self.view.perceived))
+            path = self._write_png(self.view.known_png, picture)
+            if path is not None:
+                self.notice(ui_text.line("final_image", path=path))
+                if self.view.temporary:
+                    self.notice(ui_text.line("scene_temporary", folder=path.parent))
         self.renderer.end()
+
+    def _question_again(self, conversation: Conversation) -> None:
+        """After a command's answer (a table, a list), the question it pushed up."""
+        pending = conversation.pending
+        if pending is not None:
+            self.renderer.question_again(pending.query.text)
 
     # ---- commands
 
@@ -97,10 +124,11 @@ class Display(QuietObserver):
 
     def _help(self, conversation: Conversation, argument: str) -> None:
         self.renderer.help(views.help_view(conversation.commands, study=self.study))
+        self._question_again(conversation)
 
     def _scene(self, conversation: Conversation, argument: str) -> None:
         if self.renderer.draws:
-            self.renderer.drawing(self.view.image)
+            self.renderer.drawing(self.view.picture(), self._listing())
             if self.view.png is not None:
                 self.notice(ui_text.line("scene_image", path=self.view.png))
             return
@@ -120,10 +148,11 @@ class Display(QuietObserver):
             self.notice(ui_text.line("known_none"))
         from curiobot.scenes.render import annotate
 
-        picture = annotate(self.view.image, views.captions(kb, self.view.perceived))
+        picture = annotate(self.view.picture(), views.captions(kb, self.view.perceived))
         path = self._write_png(self.view.known_png, picture)
         if path is not None:
             self.notice(ui_text.line("known_image", path=path))
+        self._question_again(conversation)
 
     def _why(self, conversation: Conversation, argument: str) -> None:
         if self.study:
@@ -134,6 +163,12 @@ class Display(QuietObserver):
             conversation.say("info", ui_text.line("why_none"))
             return
         self.renderer.why(views.why_view(selection))
+        target = selection.query.target
+        kb = conversation.engine.kb
+        self.notice(views.describe_target(kb, self.view.perceived, target))
+        if conversation.pending is not None:
+            self.notice(ui_text.line("why_point"))
+        self._question_again(conversation)
 
     # ---- pictures
 
@@ -149,6 +184,15 @@ class Display(QuietObserver):
             return None
         return path
 
+    def _show_pointing(self, target: int) -> None:
+        """The robot points: the scene with a marker on `target`, drawn and written."""
+        picture = self.view.picture(marked=target)
+        if self.renderer.draws:
+            self.renderer.drawing(picture, self._listing(marked=target))
+        path = self.view.pointed_png or self.view.known_png.with_name("pointed.png")
+        if self._write_png(path, picture) is not None:
+            self.notice(ui_text.line("pointed_image", path=path))
+
     def _point_at_target(self) -> None:
         conversation = self._conversation
         if conversation is None or conversation.last_selection is None or self.view.png is None:
@@ -156,4 +200,4 @@ class Display(QuietObserver):
         from curiobot.scenes.render import mark
 
         x, y, r = self.view.centroid(conversation.last_selection.query.target)
-        self._write_png(self.view.png, mark(self.view.image, x, y, r))
+        self._write_png(self.view.png, mark(self.view.picture(), x, y, r))

@@ -12,8 +12,16 @@ if TYPE_CHECKING:
 
 #: The upper half block: its foreground paints the upper pixel, its background the lower.
 HALF_BLOCK = "▀"
-#: Terminal rows kept free below a drawing, so that the first question shows with it.
-ROWS_FOR_TEXT = 8
+#: A drawing takes at most this share of the terminal's rows, so that the
+#: question and a few turns of the conversation stay on screen below it.
+HEIGHT_SHARE = 0.5
+#: The fewest rows a drawing is given, however small the terminal.
+MIN_ROWS = 6
+
+
+def drawing_rows(terminal_rows: int) -> int:
+    """The rows a scene drawing may take in a terminal of this many rows."""
+    return max(MIN_ROWS, int(terminal_rows * HEIGHT_SHARE))
 
 
 def fit_cells(width: int, height: int, max_cols: int, max_rows: int) -> tuple[int, int]:
@@ -57,12 +65,15 @@ class SceneDrawing:
         from rich.style import Style
 
         h, w = self.image.shape[:2]
-        rows = self.max_rows or max(8, console.height - ROWS_FOR_TEXT)
+        rows = self.max_rows or drawing_rows(console.height)
         cols, px_rows = fit_cells(w, h, options.max_width, rows)
         rgb = half_block_rows(self.image, cols, px_rows)
         styles: dict[bytes, Style] = {}  # most cells are white on white: build each style once
+        left = max(0, (options.max_width - cols) // 2)  # centered in the full width
         for r in range(0, px_rows, 2):
             top, bottom = rgb[r], rgb[r + 1]
+            if left:
+                yield Segment(" " * left)
             for c in range(cols):
                 key = top[c].tobytes() + bottom[c].tobytes()
                 style = styles.get(key)

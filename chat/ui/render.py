@@ -28,7 +28,7 @@ if TYPE_CHECKING:
     from rich.console import Console
 
     from curiobot.chat.messages import RobotLine
-    from curiobot.chat.ui.views import HelpView, KnownView, SceneView, WhyView
+    from curiobot.chat.ui.views import HelpView, KnownView, ListingView, SceneView, WhyView
 
 
 class Renderer(Protocol):
@@ -43,8 +43,9 @@ class Renderer(Protocol):
     def reply(self, text: str) -> None: ...
     def notice(self, text: str) -> None: ...
     def progress(self, percent: float, *, opening: bool = False) -> None: ...
-    def opening(self, scene: SceneView) -> None: ...
-    def drawing(self, image: np.ndarray) -> None: ...
+    def opening(self, scene: SceneView, picture: np.ndarray, listing: ListingView) -> None: ...
+    def drawing(self, image: np.ndarray, listing: ListingView | None = None) -> None: ...
+    def question_again(self, text: str) -> None: ...
     def known(self, view: KnownView) -> None: ...
     def why(self, view: WhyView) -> None: ...
     def help(self, view: HelpView) -> None: ...
@@ -91,12 +92,17 @@ class PlainDisplay:
         if not opening:  # the first line already says the knowledge %
             self._write(ui_text.line("knowledge", percent=f"{percent:.0f}%"))
 
-    def opening(self, scene: SceneView) -> None:
+    def opening(self, scene: SceneView, picture: np.ndarray, listing: ListingView) -> None:
+        # No drawing in a pipe, but always the picture's path: the reader can open it.
         if scene.picture_line is not None:
             self._write(scene.picture_line)
 
-    def drawing(self, image: np.ndarray) -> None:
+    def drawing(self, image: np.ndarray, listing: ListingView | None = None) -> None:
         raise NotImplementedError("a pipe draws no pictures")
+
+    def question_again(self, text: str) -> None:
+        # Not a line that begins "What is the": in a pipe, those are questions posed.
+        self._write(ui_text.line("question_again", question=text))
 
     def known(self, view: KnownView) -> None:
         self._write(view.header)
@@ -132,6 +138,28 @@ class PlainDisplay:
         pass
 
 
+#: How a listed object the robot points at begins (ui_text "listing_marker").
+MARKER = ui_text.line("listing_marker")
+
+
+def listing_lines(view: ListingView) -> list[str]:
+    """The rows of a scene listing as lines; the marked object's begins with MARKER."""
+    lines = []
+    for row in view.rows:
+        lines.append(
+            ui_text.line(
+                "listing_row",
+                marker=MARKER if row.marked else " " * len(MARKER),
+                number=row.number,
+                region=row.region,
+                color=row.color,
+                shape=row.shape,
+                label="" if row.label is None else ui_text.line("listing_label", label=row.label),
+            ).rstrip()
+        )
+    return lines
+
+
 #: How RichDisplay styles each kind of robot line.
 LINE_STYLES: dict[str, str] = {
     "question": "bold",
@@ -144,17 +172,25 @@ LINE_STYLES: dict[str, str] = {
     "ack": "",
     "known": "",
     "summary": "bold",
+    "point": "bold magenta",
+    "learned_list": "green",
 }
 
 
 class RichDisplay:
-    """A terminal: the scene in truecolor half blocks, styled lines, bars and tables."""
+    """A terminal: the scene as a picture (a graphics protocol, else truecolor half
+    blocks), styled lines, bars and tables. Without color (NO_COLOR, --no-color)
+    the scene is a text listing instead: blocks without color show nothing."""
 
     draws = True
 
-    def __init__(self, console: Console) -> None:
+    def __init__(self, console: Console, *, color: bool = True, graphics: bool = False) -> None:
         self.console = console
         self.closed = False
+        #: Whether the scene may be drawn in color (else it is listed as text).
+        self.color = color
+        #: Whether the terminal shows pictures (chat.ui.graphics found a protocol).
+        self.graphics = graphics
 
     def _print(self, *renderables: object, style: str | None = None) -> None:
         if self.closed:
@@ -204,19 +240,41 @@ class RichDisplay:
         )
         self._print(grid)
 
-    def opening(self, scene: SceneView) -> None:
+    def opening(self, scene: SceneView, picture: np.ndarray, listing: ListingView) -> None:
         from rich.rule import Rule
 
         self._print(Rule(self._text(scene.title, "bold")))
-        self.drawing(scene.image)
+        self.drawing(picture, listing)
         if scene.picture_line is not None:
             self._print(self._text(scene.picture_line, "dim"))
+        if scene.temporary and scene.png is not None:
+            folder = scene.png.parent
+            self._print(self._text(ui_text.line("scene_temporary", folder=folder), "dim"))
+        self._print(self._text(ui_text.line("scene_redraw"), "dim"))  # said once
         self._print(self._text(ui_text.line("welcome"), "dim"))
 
-    def drawing(self, image: np.ndarray) -> None:
+    def drawing(self, image: np.ndarray, listing: ListingView | None = None) -> None:
+        if not self.color and listing is not None:
+            self.listing(listing)
+            return
+        if self.graphics:
+            from curiobot.chat.ui.graphics import ScenePicture
+
+            self._print(ScenePicture(image))
+            return
         from curiobot.chat.ui.drawing import SceneDrawing
 
         self._print(SceneDrawing(image))
+
+    def listing(self, view: ListingView) -> None:
+        self._print(self._text(view.header, "bold"))
+        for line in listing_lines(view):
+            self._print(self._text(line, "bold" if line.startswith(MARKER) else ""))
+
+    def question_again(self, text: str) -> None:
+        from curiobot.chat.messages import RobotLine
+
+        self.robot(RobotLine("question", text))
 
     def known(self, view: KnownView) -> None:
         from rich.table import Table

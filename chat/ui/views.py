@@ -42,6 +42,22 @@ class SceneView:
     known_png: Path
     #: --point: outline the object asked about in the scene PNG.
     point: bool = False
+    #: Draw the 3 x 3 grid of the region questions on the pictures.
+    grid: bool = True
+    #: Where the robot's pointing writes its marked picture.
+    pointed_png: Path | None = None
+    #: The pictures are in the session's temporary folder, removed at exit.
+    temporary: bool = False
+
+    def picture(self, marked: int | None = None) -> np.ndarray:
+        """The scene as the person is shown it: the region grid, and the marker if any."""
+        from curiobot.scenes.render import grid, mark
+
+        image = grid(self.image) if self.grid else self.image
+        if marked is not None:
+            x, y, r = self.centroid(marked)
+            image = mark(image, x, y, r)
+        return image
 
     @property
     def title(self) -> str:
@@ -62,6 +78,79 @@ class SceneView:
                 radius = math.sqrt(max(o.area, 1.0) / math.pi) * 1.6 + 4
                 return o.x, o.y, radius
         raise KeyError(object_id)
+
+
+@dataclass(frozen=True, slots=True)
+class ListedObject:
+    """One row of the scene as text (NO_COLOR, --no-color): what a drawing would show."""
+
+    number: int
+    region: str
+    color: str
+    shape: str
+    #: The robot's label for the object, if it has one.
+    label: str | None
+    #: The object the robot points at.
+    marked: bool
+
+
+@dataclass(frozen=True, slots=True)
+class ListingView:
+    """The scene as a text listing, for screens without color."""
+
+    header: str
+    rows: tuple[ListedObject, ...]
+
+
+def region_name(perceived: PerceivedScene, x: float, y: float) -> str:
+    from curiobot.scenes.relations import REGION_NAMES, region_of
+
+    return REGION_NAMES[region_of(x, y, perceived.width, perceived.height)]
+
+
+def listing_view(
+    kb: KnowledgeBase, perceived: PerceivedScene, *, marked: int | None = None
+) -> ListingView:
+    """Every object in reading order (top to bottom, left to right by grid cell),
+    with its region and the color and shape the robot knows ("?" for the rest)."""
+    unknown = ui_text.line("listing_unknown")
+    from curiobot.scenes.relations import region_of
+
+    def order(o: object) -> tuple[int, float, float]:
+        return (region_of(o.x, o.y, perceived.width, perceived.height), o.y, o.x)  # type: ignore[attr-defined]
+
+    rows = []
+    for number, o in enumerate(sorted(perceived.objects, key=order), 1):
+        names = {f.name: kb.feature_label(o.id, f.name) for f in kb.features}
+        rows.append(
+            ListedObject(
+                number=number,
+                region=region_name(perceived, o.x, o.y),
+                color=names.get("color") or unknown,
+                shape=names.get("shape") or unknown,
+                label=kb.label_of(o.id),
+                marked=o.id == marked,
+            )
+        )
+    header = ui_text.line("listing_header", objects=len(rows))
+    return ListingView(header, tuple(rows))
+
+
+def describe_target(kb: KnowledgeBase, perceived: PerceivedScene, object_id: int) -> str:
+    """The object a question means, in words: where it is and what the robot knows of it."""
+    o = next(p for p in perceived.objects if p.id == object_id)
+    where = region_name(perceived, o.x, o.y)
+    label = kb.label_of(object_id)
+    if label is not None:
+        what = ui_text.line("target_labeled", label=label)
+    else:
+        known = [v for f in kb.features if (v := kb.feature_label(object_id, f.name))]
+        what = (
+            ui_text.line("target_partly", known=" ".join(known))
+            if known
+            else ui_text.line("target_unknown")
+        )
+    return ui_text.line("target", what=what, where=where)
 
 
 @dataclass(frozen=True, slots=True)
