@@ -147,16 +147,20 @@ def grid(image: np.ndarray) -> np.ndarray:
     return out
 
 
-def mark(image: np.ndarray, x: float, y: float, radius: float) -> np.ndarray:
+def mark(
+    image: np.ndarray, x: float, y: float, radius: float, *, thickness: int | None = None
+) -> np.ndarray:
     """A copy of `image` with a marker around (x, y): the object the robot points at.
 
     A ring in dark, light and magenta bands, and an arrow from outside the ring,
-    so that it stands out on any background, in color and without.
+    so that it stands out on any background, in color and without. `thickness`
+    (pixels of the magenta band) lets a small copy, such as a terminal's
+    drawing, keep the marker visible after scaling down.
     """
     out = image.copy()
     h, w = out.shape[:2]
     scale = 1 << _SHIFT
-    thick = max(2, round(min(w, h) / 160))
+    thick = thickness if thickness is not None else max(2, round(min(w, h) / 160))
     center = (round(x * scale), round(y * scale))
     r = round(radius * scale)
     cv2.circle(out, center, r, _MARK_LIGHT, 3 * thick + 2, cv2.LINE_AA, _SHIFT)

@@ -65,7 +65,7 @@ class Display(QuietObserver):
 
     def start(self) -> None:
         """Before the first question: the scene, its PNG, how to get help."""
-        self.renderer.opening(self.view, self.view.picture(), self._listing())
+        self.renderer.opening(self.view, self._listing())
 
     def _listing(self, marked: int | None = None) -> views.ListingView:
         """The scene as text, with what the robot knows now (for screens without color)."""
@@ -84,6 +84,8 @@ class Display(QuietObserver):
             self.renderer.progress(self._conversation.engine.kb.percent, opening=True)
         if line.kind == "point" and isinstance(line.view, Pointing):
             self._show_pointing(line.view.target)
+            if line.view.why == "asked" and self._conversation is not None:
+                self._question_again(self._conversation)  # the picture pushed it up
 
     def on_reply(self, reply: Reply) -> None:
         if self.echo_replies:  # else the person's own typing is on screen already
@@ -128,7 +130,7 @@ class Display(QuietObserver):
 
     def _scene(self, conversation: Conversation, argument: str) -> None:
         if self.renderer.draws:
-            self.renderer.drawing(self.view.picture(), self._listing())
+            self.renderer.drawing(self.view.image, self._listing(), grid=self.view.grid)
             if self.view.png is not None:
                 self.notice(ui_text.line("scene_image", path=self.view.png))
             return
@@ -188,7 +190,9 @@ class Display(QuietObserver):
         """The robot points: the scene with a marker on `target`, drawn and written."""
         picture = self.view.picture(marked=target)
         if self.renderer.draws:
-            self.renderer.drawing(picture, self._listing(marked=target))
+            marker = self.view.centroid(target)
+            listing = self._listing(marked=target)
+            self.renderer.drawing(self.view.image, listing, marker, grid=self.view.grid)
         path = self.view.pointed_png or self.view.known_png.with_name("pointed.png")
         if self._write_png(path, picture) is not None:
             self.notice(ui_text.line("pointed_image", path=path))

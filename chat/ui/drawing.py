@@ -52,12 +52,47 @@ def half_block_rows(image_bgr: np.ndarray, cols: int, px_rows: int) -> np.ndarra
     return np.ascontiguousarray(small[:, :, ::-1])
 
 
+#: The grid's tint: a light grey, faint beside the shapes' colors but visible on white.
+GRID_RGB = np.array([212, 212, 212], dtype=np.uint8)
+
+
+def grid_cells(rgb: np.ndarray) -> np.ndarray:
+    """A copy of a drawing's pixels with the 3 x 3 region grid dotted in, one pixel wide.
+
+    Drawn at the drawing's own resolution: a grid drawn on the full picture
+    would blur away when scaled down to cells. Only white pixels are tinted,
+    so the grid never hides a shape.
+    """
+    out = rgb.copy()
+    h, w = out.shape[:2]
+    white = (out >= 235).all(axis=2)
+    for k in (1, 2):
+        c = min(w - 1, round(k * w / 3))
+        rows = np.arange(0, h, 2)
+        out[rows[white[rows, c]], c] = GRID_RGB
+        r = min(h - 1, round(k * h / 3))
+        cols = np.arange(0, w, 2)
+        out[r, cols[white[r, cols]]] = GRID_RGB
+    return out
+
+
 class SceneDrawing:
     """A rich renderable: the scene as half-block characters, sized at render time."""
 
-    def __init__(self, image_bgr: np.ndarray, *, max_rows: int | None = None) -> None:
+    def __init__(
+        self,
+        image_bgr: np.ndarray,
+        *,
+        max_rows: int | None = None,
+        marker: tuple[float, float, float] | None = None,
+        grid: bool = False,
+    ) -> None:
         self.image = image_bgr
+        #: Draw the 3 x 3 grid of the region questions, dotted, a cell wide.
+        self.grid = grid
         self.max_rows = max_rows
+        #: (x, y, radius) of the pointing marker, drawn as thick as a cell or more.
+        self.marker = marker
 
     def __rich_console__(self, console: Console, options: ConsoleOptions) -> RenderResult:
         from rich.color import Color
@@ -67,7 +102,18 @@ class SceneDrawing:
         h, w = self.image.shape[:2]
         rows = self.max_rows or drawing_rows(console.height)
         cols, px_rows = fit_cells(w, h, options.max_width, rows)
-        rgb = half_block_rows(self.image, cols, px_rows)
+        image = self.image
+        if self.marker is not None:
+            from curiobot.scenes.render import mark
+
+            x, y, r = self.marker
+            # Bands about a cell wide (thinner ones blur into the shapes' colors),
+            # on a ring pushed out by as much, so that it does not cover the object.
+            thick = max(2, round(0.9 * w / cols))
+            image = mark(image, x, y, r + 2 * thick, thickness=thick)
+        rgb = half_block_rows(image, cols, px_rows)
+        if self.grid:
+            rgb = grid_cells(rgb)
         styles: dict[bytes, Style] = {}  # most cells are white on white: build each style once
         left = max(0, (options.max_width - cols) // 2)  # centered in the full width
         for r in range(0, px_rows, 2):

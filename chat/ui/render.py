@@ -43,8 +43,15 @@ class Renderer(Protocol):
     def reply(self, text: str) -> None: ...
     def notice(self, text: str) -> None: ...
     def progress(self, percent: float, *, opening: bool = False) -> None: ...
-    def opening(self, scene: SceneView, picture: np.ndarray, listing: ListingView) -> None: ...
-    def drawing(self, image: np.ndarray, listing: ListingView | None = None) -> None: ...
+    def opening(self, scene: SceneView, listing: ListingView) -> None: ...
+    def drawing(
+        self,
+        image: np.ndarray,
+        listing: ListingView | None = None,
+        marker: tuple[float, float, float] | None = None,
+        *,
+        grid: bool = False,
+    ) -> None: ...
     def question_again(self, text: str) -> None: ...
     def known(self, view: KnownView) -> None: ...
     def why(self, view: WhyView) -> None: ...
@@ -92,12 +99,19 @@ class PlainDisplay:
         if not opening:  # the first line already says the knowledge %
             self._write(ui_text.line("knowledge", percent=f"{percent:.0f}%"))
 
-    def opening(self, scene: SceneView, picture: np.ndarray, listing: ListingView) -> None:
+    def opening(self, scene: SceneView, listing: ListingView) -> None:
         # No drawing in a pipe, but always the picture's path: the reader can open it.
         if scene.picture_line is not None:
             self._write(scene.picture_line)
 
-    def drawing(self, image: np.ndarray, listing: ListingView | None = None) -> None:
+    def drawing(
+        self,
+        image: np.ndarray,
+        listing: ListingView | None = None,
+        marker: tuple[float, float, float] | None = None,
+        *,
+        grid: bool = False,
+    ) -> None:
         raise NotImplementedError("a pipe draws no pictures")
 
     def question_again(self, text: str) -> None:
@@ -240,11 +254,11 @@ class RichDisplay:
         )
         self._print(grid)
 
-    def opening(self, scene: SceneView, picture: np.ndarray, listing: ListingView) -> None:
+    def opening(self, scene: SceneView, listing: ListingView) -> None:
         from rich.rule import Rule
 
         self._print(Rule(self._text(scene.title, "bold")))
-        self.drawing(picture, listing)
+        self.drawing(scene.image, listing, grid=scene.grid)
         if scene.picture_line is not None:
             self._print(self._text(scene.picture_line, "dim"))
         if scene.temporary and scene.png is not None:
@@ -253,18 +267,31 @@ class RichDisplay:
         self._print(self._text(ui_text.line("scene_redraw"), "dim"))  # said once
         self._print(self._text(ui_text.line("welcome"), "dim"))
 
-    def drawing(self, image: np.ndarray, listing: ListingView | None = None) -> None:
+    def drawing(
+        self,
+        image: np.ndarray,
+        listing: ListingView | None = None,
+        marker: tuple[float, float, float] | None = None,
+        *,
+        grid: bool = False,
+    ) -> None:
+        """The scene (with `marker`, (x, y, radius), when the robot points, and the
+        region grid with `grid`), each drawn at the resolution it is shown at."""
         if not self.color and listing is not None:
             self.listing(listing)
             return
         if self.graphics:
             from curiobot.chat.ui.graphics import ScenePicture
+            from curiobot.scenes.render import grid as draw_grid
+            from curiobot.scenes.render import mark
 
+            image = draw_grid(image) if grid else image
+            image = mark(image, *marker) if marker is not None else image
             self._print(ScenePicture(image))
             return
         from curiobot.chat.ui.drawing import SceneDrawing
 
-        self._print(SceneDrawing(image))
+        self._print(SceneDrawing(image, marker=marker, grid=grid))
 
     def listing(self, view: ListingView) -> None:
         self._print(self._text(view.header, "bold"))
