@@ -431,8 +431,8 @@ class Conversation:
                 self.say("indescribable", phrases.indescribable(len(stuck)))
         summary = self._summary()
         self.summary = summary
-        self.say("summary", phrases.summary_line(summary))
         self.say("learned_list", phrases.learned_list(self._still_known(self._taught)))
+        self.say("summary", phrases.summary_line(summary))
         for obs in self.observers:
             obs.on_end(self, summary)
 

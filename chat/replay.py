@@ -216,7 +216,7 @@ def _state_of(engine: Engine) -> Callable[[], State]:
 
 #: Robot lines that vary from run to run (times, the file system's state), so a
 #: recording leaves them out.
-_UNRECORDED = ("summary", "save")
+_UNRECORDED = ("summary", "learned_list", "save")
 
 
 def kb_copy_path(record: Path) -> Path:

@@ -77,6 +77,8 @@ class Display(QuietObserver):
     # ---- observer events
 
     def on_line(self, line: RobotLine) -> None:
+        if line.kind == "learned_list" and self._conversation is not None:
+            self._final_picture(self._conversation)
         if line.kind == "question" and self.view.point:
             self._point_at_target()
         self.renderer.robot(line)
@@ -95,6 +97,9 @@ class Display(QuietObserver):
         self.renderer.progress(conversation.engine.kb.percent)
 
     def on_end(self, conversation: Conversation, summary: Summary) -> None:
+        self.renderer.end()
+
+    def _final_picture(self, conversation: Conversation) -> None:
         """The final labeled picture: a session that ends complete leaves no time for /known."""
         from curiobot.scenes.render import annotate
 
@@ -106,7 +111,6 @@ class Display(QuietObserver):
                 self.notice(ui_text.line("final_image", path=path))
                 if self.view.temporary:
                     self.notice(ui_text.line("scene_temporary", folder=path.parent))
-        self.renderer.end()
 
     def _question_again(self, conversation: Conversation) -> None:
         """After a command's answer (a table, a list), the question it pushed up."""

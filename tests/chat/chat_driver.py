@@ -42,6 +42,14 @@ def chat_env(state: Path, **extra: str) -> dict[str, str]:
     return env
 
 
+def said(stdout: str) -> list[str]:
+    """A piped chat's lines after the first, which names the scene's picture file
+    ("Scene image: PATH", a fresh temporary path in every run)."""
+    lines = stdout.splitlines()
+    assert lines and lines[0].startswith("Scene image: "), lines[:2]
+    return lines[1:]
+
+
 @dataclass
 class PipedChat:
     """A `curiobot` process with piped stdin/stdout; output is collected line by line."""

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from chat_driver import PipedChat, chat_env, run_curiobot
+from chat_driver import PipedChat, chat_env, run_curiobot, said
 
 from curiobot.chat.cli import main
 from curiobot.chat.cli.kb import rows_of
@@ -132,7 +132,7 @@ def test_chat_on_a_generated_scene_a_scene_file_and_an_image(tmp_path: Path) -> 
     env = chat_env(tmp_path)
     generated = run_curiobot(["chat", "--objects", "8", "--seed", "4"], tmp_path, env)
     assert generated.returncode == 0, generated.stderr
-    assert generated.stdout.splitlines()[1].startswith("What is the")
+    assert said(generated.stdout)[1].startswith("What is the")
     # The same scene as a file without its seed, and as a picture: the robot sees the
     # same pixels and breaks ties with the same (default) seed, so asks the same.
     truth = dataclasses.replace(scene_for_seed(8, 4), seed=None)
@@ -141,8 +141,8 @@ def test_chat_on_a_generated_scene_a_scene_file_and_an_image(tmp_path: Path) -> 
     from_file = run_curiobot(["chat", "--scene", "scene.json"], tmp_path, env)
     pictured = run_curiobot(["chat", "--image", "scene.png"], tmp_path, env)
     assert from_file.returncode == 0 and pictured.returncode == 0, pictured.stderr
-    assert from_file.stdout.splitlines()[1].startswith("What is the")
-    assert pictured.stdout.splitlines()[:2] == from_file.stdout.splitlines()[:2]
+    assert said(from_file.stdout)[1].startswith("What is the")
+    assert said(pictured.stdout)[:2] == said(from_file.stdout)[:2]
 
 
 def test_png_and_point_write_the_picture(tmp_path: Path) -> None:
@@ -185,14 +185,18 @@ def test_resuming_in_a_new_scene_uses_what_was_learned(tmp_path: Path) -> None:
         ["chat", "--scene", "scene30", "--knows", "", "--kb", str(kb)], tmp_path, chat_env(tmp_path)
     )
     assert fresh.returncode == 0 and resumed.returncode == 0
-    assert fresh.stdout.splitlines()[0] == "I only know white and black so far."
-    known = resumed.stdout.splitlines()[0]
-    assert known.startswith("I already know ")
+    assert said(fresh.stdout)[0].startswith("I don't know the name of anything in this scene")
+    known = said(resumed.stdout)[0]
+    assert known.startswith("In this scene I already know ")
     scene30 = load_bundled("scene30")
     here = {o.color for o in scene30.objects} | {o.shape for o in scene30.objects}
+    # What it sees here first; what it knows from elsewhere said apart.
+    in_scene, _, elsewhere = known.partition(" I also know ")
     for label in learned & here:
-        assert label in known
-    assert not (learned - here) & set(re.findall(r"[a-z]+", known))
+        assert label in in_scene
+    assert not (learned - here) & set(re.findall(r"[a-z]+", in_scene))
+    for label in learned - here:
+        assert label in elsewhere
 
 
 def test_sigint_while_waiting_for_a_piped_reply_saves_and_exits_130(tmp_path: Path) -> None:

@@ -114,7 +114,7 @@ def test_the_human_reading_stops_and_says_so_when_no_clear_question_is_left(
     oracle = Oracle(truth, np.random.default_rng(11), panel=DEFAULT_PANEL)
     log_path = tmp_path / "log.jsonl"
     chat = PipedChat(
-        ["chat", "--scene", str(scene_path), "--log", str(log_path)],
+        ["chat", "--scene", str(scene_path), "--log", str(log_path), "--no-point"],
         tmp_path,
         chat_env(tmp_path / "state"),
     )

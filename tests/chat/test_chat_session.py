@@ -56,7 +56,7 @@ def test_loop_commands_in_a_session(tmp_path: Path) -> None:
     assert "There is nothing to undo." in lines
     assert "Usage: /forget LABEL, for example /forget red." in lines
     assert any("mauve" in line and "nothing to forget" in line for line in lines)
-    assert "Skipped." in lines
+    assert "Skipped; let's look at another object." in lines
     assert any(line.startswith('Forgot "pink"') for line in lines)
     # The extra observer saw every question posed, with its outcome.
     assert [r.outcome for r in records] == ["skipped", "withdrawn", "quit"]
@@ -68,7 +68,11 @@ def test_loop_commands_in_a_session(tmp_path: Path) -> None:
 
 def test_knows_empty_means_only_white_and_black(tmp_path: Path) -> None:
     lines, _, _ = _run([], tmp_path, knows="")
-    assert lines[0] == "I only know white and black so far."
+    assert lines[0].startswith("Scene image: ")  # a pipe shows no drawing, but its path
+    assert lines[1] == (
+        "I don't know the name of anything in this scene yet: "
+        "every color and shape here is new to me."
+    )
 
 
 def test_max_level_1_asks_only_level_1_questions(tmp_path: Path) -> None:
@@ -76,7 +80,10 @@ def test_max_level_1_asks_only_level_1_questions(tmp_path: Path) -> None:
     _, _, default = _run(["no idea"] * 8, tmp_path)
     _, _, capped = _run(["no idea"] * 8, tmp_path, max_level=1)
     assert any(r.selection.query.level > 1 for r in default)
-    assert capped and all(r.selection.query.level == 1 for r in capped)
+    # A question about a marked object has no context, so no level above 1 either.
+    asked = [r for r in capped if r.pointed is None]
+    assert asked and all(r.selection.query.level == 1 for r in asked)
+    assert all(r.selection.query.level == 0 for r in capped if r.pointed is not None)
 
 
 def test_no_reask_moves_on_after_which_one(tmp_path: Path) -> None:
@@ -136,7 +143,13 @@ def test_rich_display_draws_bars_and_tables(tmp_path: Path) -> None:
     assert "skip" not in commands  # the loop's, not the display's
     raw = out.getvalue()
     text = re.sub(r"\x1b\[[0-9;]*m", "", raw)
-    assert text.count("▀") > 2 * 120 * 10  # drawn twice (start and /scene), at full width
+    drawn = [line for line in text.splitlines() if "▀" in line]
+    # Drawn twice (start and /scene), each at most half the terminal's 40 rows high,
+    # and as large as that allows: 20 rows, 4:3 like the scene, centered in 120 columns.
+    assert len(drawn) == 2 * 20
+    widths = {line.count("▀") for line in drawn}
+    assert widths == {round(20 * 2 * 4 / 3)}
+    assert all(line.index("▀") == (120 - 53) // 2 for line in drawn)
     assert "\x1b[38;2;" in raw  # truecolor
     assert "━" in text and "31%" in text  # the knowledge bar
     assert "┃ label" in text and "names a" in text  # /known table

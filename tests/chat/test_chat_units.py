@@ -346,7 +346,9 @@ def _nothing(conversation: object, argument: str) -> None:
 
 def test_the_registry_lists_commands_in_help_order_and_hides_why_in_study_mode() -> None:
     names = [w.name for w in wordings()]
-    assert names == ["help", "scene", "known", "why", "skip", "undo", "forget", "save", "quit"]
+    assert names == [
+        "help", "scene", "known", "why", "point", "skip", "undo", "forget", "save", "quit",
+    ]  # fmt: skip
     # Registered in any order, listed in /help order.
     registry = Commands(Command(n, _nothing) for n in reversed(names))
     assert registry.names() == tuple(names)

@@ -49,11 +49,15 @@ class HtmlPage:
     def progress(self, percent: float, *, opening: bool = False) -> None:
         self.html.append(f'<progress max="100" value="{percent:.0f}"></progress>')
 
-    def opening(self, scene: SceneView) -> None:
+    def opening(self, scene: SceneView, listing: object) -> None:
         self.html.append(f"<h1>{html.escape(scene.title)}</h1>")
 
-    def drawing(self, image: object) -> None:
+    def drawing(self, image: object, listing: object = None, marker: object = None,
+                *, grid: bool = False) -> None:  # fmt: skip
         raise AssertionError("a page shows the picture as an <img>, never drawn here")
+
+    def question_again(self, text: str) -> None:
+        self._p("question-again", text)
 
     def known(self, view: KnownView) -> None:
         cells = "".join(f"<tr><td>{r.label}</td><td>{r.count}</td></tr>" for r in view.rows)

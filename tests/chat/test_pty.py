@@ -133,7 +133,7 @@ def test_resume_after_ctrl_c_loses_nothing(tmp_path: Path, oracle: Oracle) -> No
 
     # Restart on the same scene with the same file: it picks up where it stopped.
     chat = PipedChat(["chat", "--kb", str(kb)], tmp_path, chat_env(tmp_path / "state"))
-    known = chat.until(lambda s: s.startswith("I already know"))
+    known = chat.until(lambda s: s.startswith("In this scene I already know"))
     first = chat.question()
     chat.close_input()
     code, err = chat.finish()
