@@ -206,11 +206,13 @@ class RichDisplay:
         #: Whether the terminal shows pictures (chat.ui.graphics found a protocol).
         self.graphics = graphics
 
-    def _print(self, *renderables: object, style: str | None = None) -> None:
+    def _print(
+        self, *renderables: object, style: str | None = None, soft_wrap: bool = False
+    ) -> None:
         if self.closed:
             return
         try:
-            self.console.print(*renderables, style=style, highlight=False)
+            self.console.print(*renderables, style=style, highlight=False, soft_wrap=soft_wrap)
         except BrokenPipeError:
             self.closed = True
             _silence(self.console.file)
@@ -239,7 +241,8 @@ class RichDisplay:
         self._print(shown)
 
     def notice(self, text: str) -> None:
-        self._print(self._text(text, "yellow"))
+        # Soft-wrapped: the terminal folds a long file name, which stays whole for copying.
+        self._print(self._text(text, "yellow"), soft_wrap=True)
 
     def progress(self, percent: float, *, opening: bool = False) -> None:
         from rich.progress_bar import ProgressBar
@@ -260,7 +263,7 @@ class RichDisplay:
         self._print(Rule(self._text(scene.title, "bold")))
         self.drawing(scene.image, listing, grid=scene.grid)
         if scene.picture_line is not None:
-            self._print(self._text(scene.picture_line, "dim"))
+            self._print(self._text(scene.picture_line, "dim"), soft_wrap=True)
         if scene.temporary and scene.png is not None:
             folder = scene.png.parent
             self._print(self._text(ui_text.line("scene_temporary", folder=folder), "dim"))

@@ -1,6 +1,8 @@
 """The chat in a real terminal multiplexer: what a person at a keyboard sees.
 
-tmux runs `curiobot chat` in a 120 x 40 pane; the test types replies with
+tmux runs `curiobot chat` in a 120 x 40 pane (and at 140 x 50 and 80 x 24 for the
+screen tests: the question on screen, the pointing marker, the text listing
+without color); the test types replies with
 send-keys, completes one label with Tab, asks /why, takes an answer back with
 /undo and quits, reading the pane with capture-pane after each step. Every
 wait polls the pane until what it expects shows (or a timeout), never a blind
@@ -52,12 +54,17 @@ class Pane:
         )
         return out.stdout
 
-    def start(self, command: str) -> None:
-        self._run("new-session", "-d", "-s", "chat", "-x", "120", "-y", "40", command)
+    def start(self, command: str, size: tuple[int, int] = (120, 40)) -> None:
+        cols, rows = size
+        self._run("new-session", "-d", "-s", "chat", "-x", str(cols), "-y", str(rows), command)
 
     def text(self) -> str:
         """The whole pane, history included, wrapped lines joined (-J)."""
         return self._run("capture-pane", "-p", "-J", "-S", "-", "-t", "chat")
+
+    def visible(self, *, colors: bool = False) -> str:
+        """What is on screen now (no history); with `colors`, the escape codes too (-e)."""
+        return self._run("capture-pane", "-p", *(["-e"] if colors else ["-J"]), "-t", "chat")
 
     def type(self, text: str) -> None:
         self._run("send-keys", "-t", "chat", "-l", text)
@@ -128,7 +135,7 @@ def test_tmux_session_with_tab_why_undo(pane: Pane, tmp_path: Path) -> None:
     # The start: the scene drawn, its PNG path, what the robot knows, the first question.
     screen = pane.wait(lambda t: _at_prompt(t) and bool(_questions(t)), "the first question")
     assert "▀" in screen and "Scene image: " in screen
-    assert "I already know pink star, green arrow, blue heart and yellow cross" in screen
+    assert "In this scene I already know pink star and green arrow" in screen
 
     # 1. Type a reply in the simulated human's words.
     question = _questions(screen)[-1]
@@ -184,3 +191,117 @@ def test_tmux_session_with_tab_why_undo(pane: Pane, tmp_path: Path) -> None:
     rows = [json.loads(line) for line in log.read_text().splitlines()]
     assert [r["outcome"] for r in rows] == ["answered", "answered", "withdrawn", "quit"]
     assert rows[1]["reply"] == answer
+
+
+# --------------------------------------------------------------------------- the screen
+
+
+#: A cell painted in the pointing marker's magenta (no palette color comes close).
+_MAGENTA = re.compile(r"\x1b\[[0-9;]*[34]8;2;(\d+);(\d+);(\d+)")
+
+
+def _flat(text: str) -> str:
+    """The pane's words with every line break gone: rich wraps long lines at the width."""
+    return " ".join(text.split())
+
+
+def _asked(text: str) -> list[str]:
+    return re.findall(r"robot › (What is the [^?]*\?)", _flat(text))
+
+
+def _magenta_cells(colored: str) -> int:
+    return sum(
+        1
+        for m in _MAGENTA.finditer(colored)
+        if int(m[1]) > 200 and int(m[2]) < 80 and int(m[3]) > 200
+    )
+
+
+def _chat_command(tmp_path: Path, *args: str, env: str = "") -> str:
+    chat = " ".join(shlex.quote(p) for p in [*curiobot(), "chat", *args])
+    env = (
+        f"CURIOBOT_STATE_DIR={shlex.quote(str(tmp_path / 'state'))} "
+        f"TMPDIR={shlex.quote(str(tmp_path))} {env}"
+    )
+    return f"cd {shlex.quote(str(tmp_path))} && env {env} {chat}; echo CHAT-EXIT=$?; sleep 120"
+
+
+def _send(pane: Pane, text: str) -> None:
+    pane.type(text)
+    pane.wait(lambda t: _input(t).endswith(text), f"{text!r} typed")
+    pane.key("Enter")
+
+
+def _input(text: str) -> str:
+    """The prompt line: what the person is typing."""
+    lines = [line for line in text.splitlines() if line.startswith("you ›")]
+    return lines[-1].rstrip() if lines else ""
+
+
+@pytest.mark.parametrize("size", [(140, 50), (80, 24)], ids=["140x50", "80x24"])
+def test_the_question_stays_on_screen_and_point_marks_its_object(
+    pane: Pane, tmp_path: Path, size: tuple[int, int]
+) -> None:
+    cols, rows = size
+    truth = load_bundled("scene12")
+    natural = Oracle(truth, np.random.default_rng(5))
+    pane.start(_chat_command(tmp_path, env="CURIOBOT_GRAPHICS=off"), size)
+    screen = pane.wait(lambda t: _at_prompt(t) and bool(_questions(t)), "the first question")
+    # The drawing: at most half of the pane's rows, centered in its width.
+    drawn = [line for line in screen.splitlines() if "▀" in line]
+    assert 0 < len(drawn) <= rows // 2
+    assert all(len(line.rstrip()) <= cols for line in drawn)
+    assert screen.count("/scene shows the picture again.") == 1
+    assert "Scene image: " in screen
+    assert _magenta_cells(pane.visible(colors=True)) == 0
+
+    # Three answers; after each, the question now asked is on screen, above the prompt.
+    for n in range(1, 4):
+        question = _asked(pane.text())[-1]
+        _send(pane, natural.answer(question).text)
+        pane.wait(lambda t, n=n: t.count("Learned: ") == n and _at_prompt(t), f"answer {n}")
+        visible = pane.visible()
+        current = _asked(pane.text())[-1]
+        assert current in _flat(visible), f"the question {current!r} is off screen:\n{visible}"
+        assert _at_prompt(visible)
+
+    # /point: the marker is drawn in the pane, the marked picture's path is printed,
+    # and the question is asked again below the picture.
+    current = _asked(pane.text())[-1]
+    _send(pane, "/point")
+    screen = pane.wait(lambda t: "The marked picture: " in t and _at_prompt(t), "the marker")
+    colored = pane.visible(colors=True)
+    assert _magenta_cells(colored) >= 8, colored[-2000:]
+    assert current in _flat(pane.visible())
+    marked = Path(screen.split("The marked picture: ")[1].split()[0])
+    assert marked.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+    _send(pane, "/quit")
+    screen = pane.wait(lambda t: "CHAT-EXIT=" in t, "the chat's exit")
+    assert "CHAT-EXIT=0" in screen and "Traceback" not in screen
+    assert "1 question needed pointing." in screen
+    assert not marked.exists()  # the session's temporary folder went with it
+
+
+@pytest.mark.parametrize("how", ["NO_COLOR=1", "--no-color"])
+def test_without_color_the_scene_is_a_text_listing(pane: Pane, tmp_path: Path, how: str) -> None:
+    args, env = (("--no-color",), "") if how == "--no-color" else ((), how)
+    pane.start(_chat_command(tmp_path, *args, env=env), (80, 24))
+    screen = pane.wait(lambda t: _at_prompt(t) and bool(_questions(t)), "the first question")
+    assert "▀" not in screen
+    assert "The scene, 12 objects" in screen
+    rows = re.findall(r"^ +\d+\. (\w[\w ]*?) +color (\S+) +shape (\S+)", screen, re.M)
+    assert len(rows) == 12
+    regions = {r[0] for r in rows}
+    assert regions <= {
+        "top left", "top center", "top right", "center left", "center", "center right",
+        "bottom left", "bottom center", "bottom right",
+    }  # fmt: skip
+    # What the robot knows is listed (the paper's pink star and green arrow), the rest is "?".
+    assert ("pink", "star") in {(r[1], r[2]) for r in rows}
+    assert any(r[1] == "?" for r in rows)
+    _send(pane, "/point")
+    screen = pane.wait(lambda t: "The marked picture: " in t and _at_prompt(t), "the marker")
+    assert re.search(r"^=> +\d+\. ", screen, re.M)  # the marked object's row
+    _send(pane, "/quit")
+    pane.wait(lambda t: "CHAT-EXIT=0" in t, "the chat's exit")
