@@ -213,6 +213,8 @@ class Conversation:
         self._point_declined: set[int] = set()
         #: Labels the answers taught, in order (the end of a session lists them).
         self._taught: list[str] = []
+        #: Objects skipped since the knowledge last changed: /skip asks about others.
+        self._skipped: list[int] = []
 
     @property
     def engine(self) -> ConversationEngine:
@@ -341,16 +343,18 @@ class Conversation:
 
     # ---- inside a step
 
-    def _next(self, reask_target: int | None, *, avoid: int | None = None) -> None:
-        """Pose the next question (about another object than `avoid` if there is one),
-        or end the conversation."""
+    def _next(self, reask_target: int | None, *, avoid: tuple[int, ...] = ()) -> None:
+        """Pose the next question (about another object than those in `avoid` if there
+        is one), or end the conversation."""
         if self.quit_requested:
             self._finish()
             return
-        if avoid is not None:
-            selection = self.engine.ask(avoid=avoid)  # type: ignore[call-arg]
-        else:
-            selection = self.engine.ask(target=reask_target)
+        # Only /skip avoids objects (core's Engine.ask); other engines are never asked to.
+        selection = (
+            self.engine.ask(avoid=avoid)  # type: ignore[call-arg]
+            if avoid
+            else self.engine.ask(target=reask_target)
+        )
         if selection is None and reask_target is not None:
             # No other question about that object (the human reading bars every
             # wording of a failed question): move on to another.
@@ -376,7 +380,11 @@ class Conversation:
             return
         again = outcome == "ambiguous" and self.policy.reask and turn.pointed is None
         # /skip: "another one, please", not the same object in other words.
-        avoid = target if outcome == "skipped" else None
+        if outcome == "skipped":
+            self._skipped.append(target)
+        elif outcome == "answered":
+            self._skipped.clear()
+        avoid = tuple(self._skipped) if outcome == "skipped" else ()
         self._next(target if again else None, avoid=avoid)
 
     # ---- pointing (Policy.point): the observers draw the mark, the loop asks

@@ -19,7 +19,7 @@ among that object's remaining candidates, the one with the fewest matches.
 from __future__ import annotations
 
 from collections import Counter
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from types import MappingProxyType
 
@@ -165,15 +165,15 @@ class Engine:
             self._tables = (version, beta_table(self._kb), _Lazy(self._kb))
         return self._tables[1], self._tables[2]
 
-    def ask(self, *, target: int | None = None, avoid: int | None = None) -> Selection | None:
+    def ask(self, *, target: int | None = None, avoid: Sequence[int] = ()) -> Selection | None:
         """Pose the next question, or return None when the run has ended.
 
         With `target` (an object id), re-ask about that object: among its
         remaining candidates, the one with the fewest matches (then the
         strategy's chain). None then means that object has no candidate left,
-        and does not end the run. With `avoid` (an object id), prefer questions
-        about any other object (the chat's /skip: "another one, please"); that
-        object is asked about only when no other is left. A question still
+        and does not end the run. With `avoid` (object ids), prefer questions
+        about any other object (the chat's /skip: "another one, please"); those
+        objects are asked about only when no other is left. A question still
         pending is marked "skipped".
         """
         if self._pending is not None:
@@ -191,8 +191,9 @@ class Engine:
                 self._stop = "no_candidates"
             return None
         self._stop = None
-        if avoid is not None and target is None:
-            others = np.flatnonzero(self._index.targets[rows] != self._kb.index_of(avoid))
+        if avoid and target is None:
+            avoided = [self._kb.index_of(a) for a in avoid]
+            others = np.flatnonzero(~np.isin(self._index.targets[rows], avoided))
             if len(others):
                 rows, types = rows[others], types[others]
         cand = self._candidates(rows, types)

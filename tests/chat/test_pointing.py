@@ -8,7 +8,6 @@ person looking at the marked picture would.
 
 from __future__ import annotations
 
-import itertools
 from pathlib import Path
 
 import numpy as np
@@ -152,4 +151,5 @@ def test_skip_asks_about_another_object(scene: str, semantics: str) -> None:
     conversation.run(human)
     targets = [r.selection.query.target for r in conversation.records]
     assert [r.outcome for r in conversation.records][:5] == ["skipped"] * 5
-    assert all(a != b for a, b in itertools.pairwise(targets)), targets
+    # Every skip moves on to an object not skipped yet (nothing was learned meanwhile).
+    assert len(set(targets[:5])) == 5, targets
