@@ -120,12 +120,18 @@ def annotate(image: np.ndarray, items: Sequence[tuple[float, float, str]]) -> np
     out = image.copy()
     font = cv2.FONT_HERSHEY_SIMPLEX
     size = max(0.4, min(0.6, out.shape[1] / 1200))
+    # The text as a coverage mask, its outline the mask grown by two pixels: a thick
+    # dark putText under a light one would be eaten by the light one's anti-aliasing.
+    fill = np.zeros(out.shape[:2], dtype=np.uint8)
     for x, y, text in items:
         (tw, th), _ = cv2.getTextSize(text, font, size, 1)
         org = (round(x - tw / 2), round(y + th / 2))
-        cv2.putText(out, text, org, font, size, _TEXT_EDGE, 4, cv2.LINE_AA)
-        cv2.putText(out, text, org, font, size, _TEXT_FILL, 1, cv2.LINE_AA)
-    return out
+        cv2.putText(fill, text, org, font, size, 255, 1, cv2.LINE_AA)
+    edge = cv2.dilate((fill > 0).astype(np.uint8), np.ones((3, 3), np.uint8), iterations=2)
+    out[edge.astype(bool)] = _TEXT_EDGE
+    alpha = (fill.astype(np.float32) / 255.0)[:, :, None]
+    blended = out.astype(np.float32) * (1 - alpha) + np.array(_TEXT_FILL, np.float32) * alpha
+    return np.rint(blended).astype(np.uint8)
 
 
 def grid(image: np.ndarray) -> np.ndarray:

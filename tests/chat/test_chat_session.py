@@ -173,3 +173,50 @@ def test_features_add_size_to_what_the_chat_learns(tmp_path: Path) -> None:
 
     with pytest.raises(UsageError, match="--features: unknown feature 'weight'"):
         ChatOptions(features=("color", "weight"))
+
+
+# --------------------------------------------------------------------------- words that explain
+
+
+def test_help_why_and_known_end_with_the_pending_question(tmp_path: Path) -> None:
+    lines, _, _ = _run(["/help", "/why", "/known", "/quit"], tmp_path, semantics="paper")
+    question = next(line for line in lines if line.startswith("What is the"))
+    again = [i for i, line in enumerate(lines) if line == f"My question: {question}"]
+    assert len(again) == 3  # once after each of the three
+    # /why says which object it means, in words, and offers to mark it.
+    why = lines.index("Type /point and I will mark it in the picture.")
+    assert lines[why - 1] == "I mean the object in the center of the scene."
+    assert lines[why + 1] == f"My question: {question}"
+    # Pipes keep "What is the" lines for questions posed: the repeat is worded apart.
+    assert sum(line == question for line in lines) == 1
+
+
+def test_why_stays_hidden_in_study_mode(tmp_path: Path) -> None:
+    lines, _, _ = _run(["/why", "/quit"], tmp_path, study=True)
+    assert "Scores are not shown in this session." in lines
+    assert not any(line.startswith("I mean the") for line in lines)
+
+
+def test_the_log_records_each_pointing(tmp_path: Path) -> None:
+    log = tmp_path / "log.jsonl"
+    replies = ["/point", "red octagon", "which one?", "which one?", "pink pentagon", "/quit"]
+    lines, summary, _ = _run(replies, tmp_path, semantics="paper", log=log)
+    rows = [json.loads(line) for line in log.read_text().splitlines()]
+    assert rows[0]["pointed"] == "asked" and rows[0]["outcome"] == "answered"
+    assert [r["pointed"] for r in rows[1:3]] == [None, None]  # words, twice
+    assert rows[3]["pointed"] == "which_one"
+    assert rows[3]["question"] == "What is the label of the object I marked?"
+    assert rows[3]["target"] == rows[2]["target"] == rows[1]["target"]
+    assert summary.pointed == 2  # type: ignore[attr-defined]
+    assert summary.questions == len(rows)  # type: ignore[attr-defined]
+    marked = [line for line in lines if line.startswith("The marked picture: ")]
+    assert len(marked) == 2
+
+
+def test_no_point_never_points(tmp_path: Path) -> None:
+    log = tmp_path / "log.jsonl"
+    replies = ["which one?", "which one?", "which one?", "/quit"]
+    lines, summary, _ = _run(replies, tmp_path, semantics="paper", log=log, pointing=False)
+    assert not any("marked" in line for line in lines)
+    assert all(json.loads(r)["pointed"] is None for r in log.read_text().splitlines())
+    assert summary.pointed == 0  # type: ignore[attr-defined]

@@ -364,3 +364,29 @@ def test_the_registry_refuses_a_command_twice_or_without_wording() -> None:
     with pytest.raises(LookupError, match="no wording"):
         registry.add(Command("dance", _nothing))
     assert registry.arguments("help", None) == ()  # type: ignore[arg-type]
+
+
+# --------------------------------------------------------------------------- the end
+
+
+def _summary(**fields: object) -> object:
+    from curiobot.chat.messages import Summary
+
+    base = dict(
+        questions=3, answered=2, ambiguous=0, dont_know=0, skipped=0, complete=False,
+        stop_reason="quit", knowledge=50.0, curve=(0.0,), seconds=12.0,
+    )  # fmt: skip
+    return Summary(**(base | fields))  # type: ignore[arg-type]
+
+
+def test_the_summary_says_plainly_what_was_left_open_and_what_needed_pointing() -> None:
+    from curiobot.chat.phrases import summary_line
+
+    # A question withdrawn by /undo is the person's doing: nothing is "left".
+    undone = summary_line(_summary(unanswered=1, withdrawn=1))  # type: ignore[arg-type]
+    assert "left" not in undone and "unanswered" not in undone
+    quit_ = summary_line(_summary(unanswered=2, withdrawn=1))  # type: ignore[arg-type]
+    assert quit_.endswith("(The question I had just asked was left open.)")
+    pointed = summary_line(_summary(pointed=2))  # type: ignore[arg-type]
+    assert pointed.endswith("2 questions needed pointing.")
+    assert "pointing" not in summary_line(_summary())  # type: ignore[arg-type]
