@@ -402,7 +402,8 @@ class Conversation:
         self.last_selection = selection
         self.say("point", phrases.line(f"point_{why}"), Pointing(target, why))
         self.say("question", selection.query.text)
-        self._turn = _Turn(selection, True, self.clock(), pointed=why)
+        # After "which one?" it is a re-ask about the same object; else a first question.
+        self._turn = _Turn(selection, why == "which_one", self.clock(), pointed=why)
         return True
 
     def point_at_pending(self) -> bool:
