@@ -268,3 +268,46 @@ def test_random_is_uniform_over_candidates() -> None:
     expected = draws / size
     assert set(counts) == set(range(size))
     assert all(abs(v - expected) < 5 * np.sqrt(expected) for v in counts.values())
+
+
+def _scene12_engine() -> Engine:
+    from curiobot.scenes.bundled import PAPER_KNOWS, load_bundled
+    from curiobot.scenes.perception import perceive
+    from curiobot.scenes.render import render
+
+    kb = KnowledgeBase.from_scene(perceive(render(load_bundled("scene12"))), knows=PAPER_KNOWS)
+    return Engine(kb, "proposed", seed=0, reading="paper")
+
+
+def test_a_pointed_question_counts_and_failing_it_bars_no_candidate() -> None:
+    from curiobot.core.queries import Context, Query
+
+    engine = _scene12_engine()
+    first = engine.ask()
+    assert first is not None
+    engine.fail("dont_know")
+    target = first.query.target
+    query = Query("object", target, Context((), (), None), 0, 1, "the marked one?", "pointed")
+    before = engine.ask(target=target)
+    assert before is not None
+    engine.fail("skipped")
+    pointed = engine.point(query)
+    assert pointed is not None and pointed.query is query and engine.questions == 3
+    engine.fail("dont_know")  # no index row to bar: the other wordings stay
+    again = engine.ask(target=target)
+    assert again is not None and again.query.target == target
+    with pytest.raises(KnowledgeError):
+        engine.point(replace(query, target=10_000))
+
+
+def test_ask_avoids_objects_while_others_are_left() -> None:
+    engine = _scene12_engine()
+    first = engine.ask()
+    assert first is not None
+    engine.fail("skipped")
+    seen = [first.query.target]
+    for _ in range(4):
+        s = engine.ask(avoid=tuple(seen))
+        assert s is not None and s.query.target not in seen
+        seen.append(s.query.target)
+        engine.fail("skipped")
