@@ -148,6 +148,7 @@ def _options(transcript: Transcript, header: dict[str, str], kb: Path | None) ->
             max_level=int(header["max-level"]),
             reask=header["reask"] == "on",
             verify=header["verify"] == "on",
+            pointing=header["point"] == "on",
             semantics=header["semantics"],
             **kwargs,  # type: ignore[arg-type]
         )
@@ -192,7 +193,8 @@ def _session(
         from curiobot.chat.batch.verify import VerifyingEngine
 
         conversing = VerifyingEngine(engine, max_level=options.max_level)
-    return engine, Conversation(Robot(conversing), [saver], Policy(reask=options.reask))
+    policy = Policy(reask=options.reask, point=options.pointing)
+    return engine, Conversation(Robot(conversing), [saver], policy)
 
 
 class _ClosingSaver(KnowledgeSaver):
@@ -221,7 +223,7 @@ def _state_of(engine: Engine, conversing: ConversationEngine) -> Callable[[], St
 
 #: Robot lines that vary from run to run (times, the file system's state), so a
 #: recording leaves them out.
-_UNRECORDED = ("summary", "save")
+_UNRECORDED = ("summary", "learned_list", "save")
 
 
 def kb_copy_path(record: Path) -> Path:
@@ -291,6 +293,7 @@ def _header_for(context: SessionContext) -> dict[str, str]:
         "seed": str(context.scene.seed),
         "reask": "on" if options.reask else "off",
         "verify": "on" if options.verify else "off",
+        "point": "on" if options.pointing else "off",
         "max-level": str(options.max_level),
         "semantics": options.semantics,
     }

@@ -56,7 +56,7 @@ def test_loop_commands_in_a_session(tmp_path: Path) -> None:
     assert "There is nothing to undo." in lines
     assert "Usage: /forget LABEL, for example /forget red." in lines
     assert any("mauve" in line and "nothing to forget" in line for line in lines)
-    assert "Skipped." in lines
+    assert "Skipped; let's look at another object." in lines
     assert any(line.startswith('Forgot "pink"') for line in lines)
     # The extra observer saw every question posed, with its outcome.
     assert [r.outcome for r in records] == ["skipped", "withdrawn", "quit"]
@@ -68,7 +68,11 @@ def test_loop_commands_in_a_session(tmp_path: Path) -> None:
 
 def test_knows_empty_means_only_white_and_black(tmp_path: Path) -> None:
     lines, _, _ = _run([], tmp_path, knows="")
-    assert lines[0] == "I only know white and black so far."
+    assert lines[0].startswith("Scene image: ")  # a pipe shows no drawing, but its path
+    assert lines[1] == (
+        "I don't know the name of anything in this scene yet: "
+        "every color and shape here is new to me."
+    )
 
 
 def test_max_level_1_asks_only_level_1_questions(tmp_path: Path) -> None:
@@ -76,7 +80,10 @@ def test_max_level_1_asks_only_level_1_questions(tmp_path: Path) -> None:
     _, _, default = _run(["no idea"] * 8, tmp_path)
     _, _, capped = _run(["no idea"] * 8, tmp_path, max_level=1)
     assert any(r.selection.query.level > 1 for r in default)
-    assert capped and all(r.selection.query.level == 1 for r in capped)
+    # A question about a marked object has no context, so no level above 1 either.
+    asked = [r for r in capped if r.pointed is None]
+    assert asked and all(r.selection.query.level == 1 for r in asked)
+    assert all(r.selection.query.level == 0 for r in capped if r.pointed is not None)
 
 
 def test_no_reask_moves_on_after_which_one(tmp_path: Path) -> None:
@@ -136,7 +143,13 @@ def test_rich_display_draws_bars_and_tables(tmp_path: Path) -> None:
     assert "skip" not in commands  # the loop's, not the display's
     raw = out.getvalue()
     text = re.sub(r"\x1b\[[0-9;]*m", "", raw)
-    assert text.count("▀") > 2 * 120 * 10  # drawn twice (start and /scene), at full width
+    drawn = [line for line in text.splitlines() if "▀" in line]
+    # Drawn twice (start and /scene), each at most half the terminal's 40 rows high,
+    # and as large as that allows: 20 rows, 4:3 like the scene, centered in 120 columns.
+    assert len(drawn) == 2 * 20
+    widths = {line.count("▀") for line in drawn}
+    assert widths == {round(20 * 2 * 4 / 3)}
+    assert all(line.index("▀") == (120 - 53) // 2 for line in drawn)
     assert "\x1b[38;2;" in raw  # truecolor
     assert "━" in text and "31%" in text  # the knowledge bar
     assert "┃ label" in text and "names a" in text  # /known table
@@ -160,3 +173,50 @@ def test_features_add_size_to_what_the_chat_learns(tmp_path: Path) -> None:
 
     with pytest.raises(UsageError, match="--features: unknown feature 'weight'"):
         ChatOptions(features=("color", "weight"))
+
+
+# --------------------------------------------------------------------------- words that explain
+
+
+def test_help_why_and_known_end_with_the_pending_question(tmp_path: Path) -> None:
+    lines, _, _ = _run(["/help", "/why", "/known", "/quit"], tmp_path, semantics="paper")
+    question = next(line for line in lines if line.startswith("What is the"))
+    again = [i for i, line in enumerate(lines) if line == f"My question: {question}"]
+    assert len(again) == 3  # once after each of the three
+    # /why says which object it means, in words, and offers to mark it.
+    why = lines.index("Type /point and I will mark it in the picture.")
+    assert lines[why - 1] == "I mean the object in the center of the scene."
+    assert lines[why + 1] == f"My question: {question}"
+    # Pipes keep "What is the" lines for questions posed: the repeat is worded apart.
+    assert sum(line == question for line in lines) == 1
+
+
+def test_why_stays_hidden_in_study_mode(tmp_path: Path) -> None:
+    lines, _, _ = _run(["/why", "/quit"], tmp_path, study=True)
+    assert "Scores are not shown in this session." in lines
+    assert not any(line.startswith("I mean the") for line in lines)
+
+
+def test_the_log_records_each_pointing(tmp_path: Path) -> None:
+    log = tmp_path / "log.jsonl"
+    replies = ["/point", "red octagon", "which one?", "which one?", "pink pentagon", "/quit"]
+    lines, summary, _ = _run(replies, tmp_path, semantics="paper", log=log)
+    rows = [json.loads(line) for line in log.read_text().splitlines()]
+    assert rows[0]["pointed"] == "asked" and rows[0]["outcome"] == "answered"
+    assert [r["pointed"] for r in rows[1:3]] == [None, None]  # words, twice
+    assert rows[3]["pointed"] == "which_one"
+    assert rows[3]["question"] == "What is the label of the object I marked?"
+    assert rows[3]["target"] == rows[2]["target"] == rows[1]["target"]
+    assert summary.pointed == 2  # type: ignore[attr-defined]
+    assert summary.questions == len(rows)  # type: ignore[attr-defined]
+    marked = [line for line in lines if line.startswith("The marked picture: ")]
+    assert len(marked) == 2
+
+
+def test_no_point_never_points(tmp_path: Path) -> None:
+    log = tmp_path / "log.jsonl"
+    replies = ["which one?", "which one?", "which one?", "/quit"]
+    lines, summary, _ = _run(replies, tmp_path, semantics="paper", log=log, pointing=False)
+    assert not any("marked" in line for line in lines)
+    assert all(json.loads(r)["pointed"] is None for r in log.read_text().splitlines())
+    assert summary.pointed == 0  # type: ignore[attr-defined]
