@@ -231,6 +231,8 @@ class Conversation:
         self._point_declined: set[int] = set()
         #: Labels the answers taught, in order (the end of a session lists them).
         self._taught: list[str] = []
+        #: Each object's label when the conversation started, for "What I learned".
+        self._labels_at_start: dict[int, str | None] = {}
         #: Objects skipped since the knowledge last changed: /skip asks about others.
         self._skipped: list[int] = []
 
@@ -279,7 +281,9 @@ class Conversation:
         if self._started is not None:
             raise ConversationOver("the conversation has already started")
         self._started = self.clock()
-        self.curve.append(self.engine.kb.percent)
+        kb = self.engine.kb
+        self._labels_at_start = {oid: kb.label_of(oid) for oid in kb.ids}
+        self.curve.append(kb.percent)
         self.say("known", phrases.known_summary(self.engine.kb))
         self._next(None)
         return self._lines()
@@ -464,15 +468,27 @@ class Conversation:
                 self.say("indescribable", phrases.indescribable(len(stuck)))
         summary = self._summary()
         self.summary = summary
-        self.say("learned_list", phrases.learned_list(self._still_known(self._taught)))
+        self.say("learned_list", phrases.learned_list(self._learned_here()))
         self.say("summary", phrases.summary_line(summary))
         for obs in self.observers:
             obs.on_end(self, summary)
 
-    def _still_known(self, labels: list[str]) -> list[str]:
-        """Of the labels taught, those /undo or /forget did not take back."""
-        known = set(self.engine.kb.known_labels())
-        return [w for w in labels if w in known or all(p in known for p in w.split())]
+    def _learned_here(self) -> list[str]:
+        """The labels objects of this scene hold now and did not at the start.
+
+        In the order they were taught, then those that came with them (a color
+        that spread, an instance relabeled after a confirmation); a label that
+        /undo, /forget or a relabel took back is not among them.
+        """
+        kb = self.engine.kb
+        now = [kb.label_of(oid) for oid in kb.ids]
+        new = [
+            w
+            for oid, w in zip(kb.ids, now, strict=True)
+            if w is not None and w != self._labels_at_start.get(oid)
+        ]
+        ordered = [w for w in self._taught if w in new] + new
+        return list(dict.fromkeys(ordered))
 
     def _respond(self, turn: _Turn, text: str, parse: Parse) -> str | None:
         """Act on what a reply says; None means the question still stands."""
