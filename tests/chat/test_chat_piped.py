@@ -69,7 +69,8 @@ def test_piped_conversation_learns_every_label_correctly(
     assert not any("▀" in line for line in out)
     assert any(line.startswith("I know every label in this scene now.") for line in out)
     assert out[-1] == f"What I know is saved in {kb_path}."
-    assert "Knowledge: 100%" in out
+    m = len(truth.objects)
+    assert f"Knowledge: 100% of labels, {m} of {m} objects" in out
     # The questions: all in the grammar, none ambiguous to the human, and varied replies.
     readings = [oracle.read(q) for q in questions]
     assert all(r.x == 1 for r in readings), [

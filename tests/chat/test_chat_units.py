@@ -284,6 +284,7 @@ class _Query:
     context: _Context = _Context()
     level: int = 2
     matches: int = 1
+    asserted: tuple[tuple[str, str], ...] = ()
 
 
 @dataclass(frozen=True)

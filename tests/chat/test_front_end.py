@@ -46,7 +46,7 @@ class HtmlPage:
     def notice(self, text: str) -> None:
         self._p("notice", text)
 
-    def progress(self, percent: float, *, opening: bool = False) -> None:
+    def progress(self, percent: float, *, opening: bool = False, **counts: int) -> None:
         self.html.append(f'<progress max="100" value="{percent:.0f}"></progress>')
 
     def opening(self, scene: SceneView, listing: object) -> None:

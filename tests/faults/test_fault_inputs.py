@@ -163,6 +163,7 @@ def _record(n: int) -> QuestionRecord:
         context=SimpleNamespace(to_json=list),
         level=1,
         matches=1,
+        asserted=(),
     )
     selection = SimpleNamespace(query=query, beta=0.5, gamma=0.5, alpha=1, delta=0.25)
     return QuestionRecord(n, selection, False, "red", None, "answered", 10.0, 1.0, 0.5)  # type: ignore[arg-type]  # fmt: skip
