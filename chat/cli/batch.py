@@ -276,9 +276,11 @@ def run(args: argparse.Namespace) -> int:
         if not tasks:
             raise UsageError(f"shard {index}/{count} has no scenes: the batch has fewer")
     out: Path = args.out
-    _ready_folder(out, "output directory")
+    from curiobot.chat.batch.store import ready_folder
+
+    ready_folder(out, "output directory")
     if args.log_dir is not None:
-        _ready_folder(args.log_dir, "--log-dir")
+        ready_folder(args.log_dir, "--log-dir")
     from curiobot.chat import interrupts
     from curiobot.chat.batch.provenance import cpu_count, start_session
     from curiobot.chat.batch.store import STAGING_PREFIX, BatchFolder
@@ -312,19 +314,6 @@ def settings_from(
         "bundled": args.bundled,
         **config.to_json(),
     }
-
-
-def _ready_folder(folder: Path, what: str) -> None:
-    """Make the folder and prove a file can be made in it, before any work starts."""
-    from curiobot.chat.safeio import probe_directory, reason
-
-    if folder.exists() and not folder.is_dir():
-        raise UsageError(f"{what} {folder} is not a directory")
-    try:
-        folder.mkdir(parents=True, exist_ok=True)
-    except OSError as exc:
-        raise UsageError(f"cannot create the {what} {folder}: {reason(exc)}") from None
-    probe_directory(folder, what)
 
 
 def _earlier_outputs() -> tuple[str, ...]:
