@@ -41,10 +41,16 @@ def test_a_source_tree_reads_its_pyproject(tmp_path: Path, monkeypatch: pytest.M
     monkeypatch.setattr(importlib.metadata, "version", not_installed)
     curiobot._version.cache_clear()
     try:
-        expected = curiobot._source_version(ROOT / "pyproject.toml")
-        assert curiobot.__version__ == expected == _pyproject_version()
+        # The pyproject.toml beside the package's folders: the repository's in an
+        # editable install or a source tree; none in a non-editable install.
+        beside = Path(curiobot.__file__).resolve().parents[2] / "pyproject.toml"
+        expected = _pyproject_version() if beside == ROOT / "pyproject.toml" else None
+        if expected is None and not beside.exists():
+            expected = curiobot.UNKNOWN_VERSION
+        assert curiobot.__version__ == expected
     finally:
         curiobot._version.cache_clear()
+    assert curiobot._source_version(ROOT / "pyproject.toml") == _pyproject_version()
     other = tmp_path / "pyproject.toml"
     other.write_text('[project]\nname = "something-else"\nversion = "9.9"\n')
     assert curiobot._source_version(other) == curiobot.UNKNOWN_VERSION
