@@ -591,19 +591,18 @@ class _Roi:
         for r in rivals:
             blocked |= r
         region = cv2.dilate(part, _KERNEL) & (1 - blocked)
-        # Where this part touches another shape (a rival color part).
-        self.contact = (
-            cv2.dilate(sum(rivals, np.zeros_like(part)), _KERNEL, iterations=2) if rivals else None
-        )
+        # Where this part touches another shape: a rival color part, or another
+        # component a pixel or two away.
+        contact = _near(blocked) if blocked.any() else None
         alpha = np.clip(self.contrast.astype(np.float32) / depth, 0.0, 1.0) * region
         half = cv2.compare(alpha, 0.5, cv2.CMP_GE)
         n, lab = cv2.connectedComponents(half, connectivity=8)
         if n <= 2:  # one piece (or none): no sizes needed
-            return self._measure_piece(alpha, color, depth)
+            return self._measure_piece(alpha, color, depth, contact)
         sizes = np.bincount(lab.ravel(), minlength=n)
         big = [j for j in range(1, n) if sizes[j] >= MIN_PIXELS // 2]
         if len(big) <= 1:
-            return self._measure_piece(alpha, color, depth)
+            return self._measure_piece(alpha, color, depth, contact)
         out: list[_Pending] = []
         for j in big:
             piece = (lab == j).astype(np.uint8)
@@ -612,7 +611,7 @@ class _Roi:
             reg = (
                 cv2.dilate(piece, _KERNEL, iterations=2) & region & (1 - cv2.dilate(rest, _KERNEL))
             )
-            out += self._measure_piece(alpha * reg, color, depth)
+            out += self._measure_piece(alpha * reg, color, depth, _with(contact, rest))
         return out
 
     def _measure_piece(
@@ -620,6 +619,7 @@ class _Roi:
         alpha: np.ndarray,
         color: np.ndarray,
         depth: float,
+        contact: np.ndarray | None,
         split: bool = True,
         sever: bool = True,
     ) -> list[_Pending]:
@@ -628,14 +628,11 @@ class _Roi:
             return []
         outline = trace(_unalias(alpha), MIN_PIXELS if sever else math.inf)
         if outline is not None and outline.others:
-            out: list[_Pending] = []
-            for p in _outline_split(outline):
-                a = alpha * p
-                if cv2.countNonZero(cv2.compare(a, 0.5, cv2.CMP_GE)) >= MIN_PIXELS // 2:
-                    out += self._measure_piece(a, color, depth, split, sever=False)
-            return out
+            return self._measure_parts(
+                alpha, _outline_split(outline), color, depth, contact, split, sever=False
+            )
         dent = self.per.dent
-        notch = notch_features(outline, self.contact, dent) if outline is not None else (0.0, 0.0)
+        notch = notch_features(outline, contact, dent) if outline is not None else (0.0, 0.0)
         if (
             split
             and outline is not None
@@ -644,12 +641,7 @@ class _Roi:
         ):
             parts, uncertain = _neck_split(outline)
             if len(parts) > 1:
-                out = []
-                for p in parts:
-                    a = alpha * p
-                    if cv2.countNonZero((a >= 0.5).astype(np.uint8)) >= MIN_PIXELS // 2:
-                        out += self._measure_piece(a, color, depth, split=False)
-                return out
+                return self._measure_parts(alpha, parts, color, depth, contact, split=False)
         else:
             uncertain = False
         if m["m00"] < MIN_PIXELS / 2:
@@ -658,6 +650,48 @@ class _Roi:
         bgr = (float(color[0]), float(color[1]), float(color[2]))
         x, y = cx + self.x0, cy + self.y0
         return [_Pending(x, y, bgr, outline, m, cx, cy, notch, float(m["m00"]), uncertain)]
+
+    def _measure_parts(
+        self,
+        alpha: np.ndarray,
+        parts: list[np.ndarray],
+        color: np.ndarray,
+        depth: float,
+        contact: np.ndarray | None,
+        split: bool,
+        sever: bool = True,
+    ) -> list[_Pending]:
+        """The objects of a piece split into parts (ROI masks).
+
+        Each part touches the others along the cut, so the cut is contact for
+        its notches: the corner of a neighbour left on one side of a cut makes
+        a dent there, not a notch.
+        """
+        out: list[_Pending] = []
+        cores = [(p >= 0.5).astype(np.uint8) for p in parts]
+        for i, p in enumerate(parts):
+            a = alpha * p
+            if cv2.countNonZero(cv2.compare(a, 0.5, cv2.CMP_GE)) < MIN_PIXELS // 2:
+                continue
+            siblings = np.zeros_like(cores[i])
+            for j, c in enumerate(cores):
+                if j != i:
+                    siblings |= c & (1 - cores[i])
+            out += self._measure_piece(a, color, depth, _with(contact, siblings), split, sever)
+        return out
+
+
+def _near(mask: np.ndarray) -> np.ndarray:
+    """Pixels within two of a mask's (uint8): where a shape's outline meets another shape."""
+    return cv2.dilate(mask, _KERNEL, iterations=2)
+
+
+def _with(contact: np.ndarray | None, neighbour: np.ndarray) -> np.ndarray | None:
+    """A contact mask grown by the pixels near a neighbour (uint8 masks)."""
+    if not neighbour.any():
+        return contact
+    near = _near(neighbour)
+    return near if contact is None else contact | near
 
 
 def _unalias(alpha: np.ndarray) -> np.ndarray:
@@ -832,20 +866,25 @@ def _outline_split(outline: Outline) -> list[np.ndarray]:
 def _parts_around(
     free: np.ndarray, mask: np.ndarray, f: int, seeds: list[tuple[int, int]]
 ) -> list[np.ndarray]:
-    """ROI masks (float32) of a blob split around its cores.
+    """ROI masks (float32) of a blob split around its cores, each pixel to the nearest.
 
     `free` is 0 on the cores and 255 elsewhere, `mask` the blob, both at f
     times the ROI's resolution; `seeds` holds one (row, column) in each core.
-    Every pixel of the blob goes to the nearest core, and each part keeps the
-    faint rim around it (2 px), never another part's pixels.
     """
-    h, w = mask.shape[0] // f, mask.shape[1] // f
     _, nearest = cv2.distanceTransformWithLabels(
         free, cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_CCOMP
     )
-    ids = [int(nearest[y, x]) for y, x in seeds]
+    return _parts_of(nearest, mask, f, [int(nearest[y, x]) for y, x in seeds])
+
+
+def _parts_of(labels: np.ndarray, mask: np.ndarray, f: int, ids: list[int]) -> list[np.ndarray]:
+    """ROI masks (float32) of the parts `ids` of a labelling at f times the ROI's resolution.
+
+    Each part keeps the faint rim around it (2 px), never another part's pixels.
+    """
+    h, w = mask.shape[0] // f, mask.shape[1] // f
     # Back to ROI pixels: the upsampled pixels nearest each ROI pixel's center.
-    small = nearest[f // 2 :: f, f // 2 :: f][:h, :w]
+    small = labels[f // 2 :: f, f // 2 :: f][:h, :w]
     inside = mask[f // 2 :: f, f // 2 :: f][:h, :w] > 0
     parts = []
     for j in ids:
