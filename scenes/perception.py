@@ -123,6 +123,10 @@ MIN_IMAGE_SIDE = 8
 ALIASED_SHARE = 0.3
 #: ...by a Gaussian of this sigma (px).
 UNALIAS_SIGMA = 0.6
+#: A shape's outline within this many px of another shape's pixels is contact
+#: (see descriptor.CONTACT_PIXELS): the seam's blended pixels and a cut between
+#: split parts lie within it.
+CONTACT_REACH = 3
 #: Only blobs with two notches and less solid than this can be touching shapes.
 NECK_SOLIDITY = 0.97
 #: Two same-color parts of a blob are separate shapes when the neck between
@@ -682,8 +686,8 @@ class _Roi:
 
 
 def _near(mask: np.ndarray) -> np.ndarray:
-    """Pixels within two of a mask's (uint8): where a shape's outline meets another shape."""
-    return cv2.dilate(mask, _KERNEL, iterations=2)
+    """Pixels within CONTACT_REACH of a mask's (uint8): where a shape's outline meets another."""
+    return cv2.dilate(mask, _KERNEL, iterations=CONTACT_REACH)
 
 
 def _with(contact: np.ndarray | None, neighbour: np.ndarray) -> np.ndarray | None:

@@ -347,7 +347,12 @@ def _close(a: np.ndarray, b: np.ndarray, within: float) -> bool:
 
 
 def polygon_distance(a: np.ndarray, b: np.ndarray) -> float:
-    """Distance between two polygons' outlines, negative when they overlap (one point inside)."""
+    """Distance between two polygons' outlines; when they overlap, minus how deep.
+
+    The depth is the farthest any vertex of one lies inside the other: where
+    outlines cross, the nearest vertex can be a hundredth of a pixel from the
+    other's edge while the overlap is pixels deep.
+    """
 
     def seg_dist(p: np.ndarray, poly: np.ndarray) -> np.ndarray:
         q0, q1 = poly, np.roll(poly, -1, axis=0)
@@ -356,18 +361,14 @@ def polygon_distance(a: np.ndarray, b: np.ndarray) -> float:
         t = np.clip((rel * e).sum(-1) / np.maximum((e * e).sum(-1), 1e-12), 0, 1)
         return np.sqrt(((rel - t[..., None] * e) ** 2).sum(-1)).min(axis=1)
 
-    d = min(seg_dist(a, b).min(), seg_dist(b, a).min())
+    da, db = seg_dist(a, b), seg_dist(b, a)
     pa = a.astype(np.float32).reshape(-1, 1, 2)
     pb = b.astype(np.float32).reshape(-1, 1, 2)
-    inside = any(
-        cv2.pointPolygonTest(pb, (float(x), float(y)), False) > 0
-        for x, y in a[:: max(1, len(a) // 16)]
-    )
-    inside = inside or any(
-        cv2.pointPolygonTest(pa, (float(x), float(y)), False) > 0
-        for x, y in b[:: max(1, len(b) // 16)]
-    )
-    return -d if inside else d
+    in_b = np.array([cv2.pointPolygonTest(pb, (float(x), float(y)), False) > 0 for x, y in a])
+    in_a = np.array([cv2.pointPolygonTest(pa, (float(x), float(y)), False) > 0 for x, y in b])
+    if in_b.any() or in_a.any():
+        return -float(max(da[in_b].max(initial=0.0), db[in_a].max(initial=0.0)))
+    return float(min(da.min(), db.min()))
 
 
 @dataclass(frozen=True, slots=True)
