@@ -127,6 +127,11 @@ UNALIAS_SIGMA = 0.6
 #: (see descriptor.CONTACT_PIXELS): the seam's blended pixels and a cut between
 #: split parts lie within it.
 CONTACT_REACH = 3
+#: Same-color shapes a sub-pixel gap apart: their fully covered cores (coverage
+#: at least VALLEY_LEVEL) are separate, in pictures whose noise is at most
+#: VALLEY_NOISE of the shape's contrast (so that interiors stay above the level).
+VALLEY_LEVEL = 0.9
+VALLEY_NOISE = 0.025
 #: Only blobs with two notches and less solid than this can be touching shapes.
 NECK_SOLIDITY = 0.97
 #: Two same-color parts of a blob are separate shapes when the neck between
@@ -401,6 +406,9 @@ class _Perceiver:
         _, mask = cv2.threshold(self.contrast, seed_level, 1, cv2.THRESH_BINARY)
         n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
         self.labels = labels
+        # Components large enough to be shapes (what a shape can touch).
+        self.shapes = stats[:, cv2.CC_STAT_AREA] >= MIN_PIXELS
+        self.shapes[0] = False
         ringing, near_strong = self._ringing()
         # JPEG's blocks move an outline by up to about a block times the
         # ringing's share of a strong edge's contrast: notches must be deeper.
@@ -511,6 +519,7 @@ class _Roi:
         lab = per.labels[y0:y1, x0:x1]
         self.own = (lab == k).astype(np.uint8)
         self.others = ((lab != k) & (lab != 0)).astype(np.uint8)
+        self.neighbours = (self.others > 0) & per.shapes[lab]
         pix = per.src[y0:y1, x0:x1]
         self.pix = pix
         if per.field is None:
@@ -596,8 +605,9 @@ class _Roi:
             blocked |= r
         region = cv2.dilate(part, _KERNEL) & (1 - blocked)
         # Where this part touches another shape: a rival color part, or another
-        # component a pixel or two away.
-        contact = _near(blocked) if blocked.any() else None
+        # shape's component a pixel or two away (not a speck of noise or ringing).
+        touching = sum(rivals, self.neighbours.astype(np.uint8))
+        contact = _near(touching) if touching.any() else None
         alpha = np.clip(self.contrast.astype(np.float32) / depth, 0.0, 1.0) * region
         half = cv2.compare(alpha, 0.5, cv2.CMP_GE)
         n, lab = cv2.connectedComponents(half, connectivity=8)
@@ -624,36 +634,68 @@ class _Roi:
         color: np.ndarray,
         depth: float,
         contact: np.ndarray | None,
-        split: bool = True,
+        neck: bool = True,
+        valley: bool = True,
         sever: bool = True,
     ) -> list[_Pending]:
+        """The objects of one piece; `neck`, `valley`, `sever`: the splits still allowed."""
         m = cv2.moments(alpha)
         if m["m00"] <= 0:
             return []
         outline = trace(_unalias(alpha), MIN_PIXELS if sever else math.inf)
         if outline is not None and outline.others:
-            return self._measure_parts(
-                alpha, _outline_split(outline), color, depth, contact, split, sever=False
-            )
+            parts = _outline_split(outline)
+            return self._measure_parts(alpha, parts, color, depth, contact, neck, valley, False)
         dent = self.per.dent
         notch = notch_features(outline, contact, dent) if outline is not None else (0.0, 0.0)
+        uncertain = False
         if (
-            split
+            (neck or valley)
             and outline is not None
             and notch[0] >= 2
             and outline.area < NECK_SOLIDITY * outline.hull_area
         ):
-            parts, uncertain = _neck_split(outline)
-            if len(parts) > 1:
-                return self._measure_parts(alpha, parts, color, depth, contact, split=False)
-        else:
-            uncertain = False
+            parts: list[np.ndarray] = []
+            if neck:
+                parts, uncertain = _neck_split(outline)
+                if len(parts) > 1:
+                    return self._measure_parts(alpha, parts, color, depth, contact, False, valley)
+            if valley and not uncertain:
+                parts = self._valley_split(alpha, depth)
+                if len(parts) > 1:
+                    return self._measure_parts(alpha, parts, color, depth, contact, False, False)
         if m["m00"] < MIN_PIXELS / 2:
             return []
         cx, cy = m["m10"] / m["m00"], m["m01"] / m["m00"]
         bgr = (float(color[0]), float(color[1]), float(color[2]))
         x, y = cx + self.x0, cy + self.y0
         return [_Pending(x, y, bgr, outline, m, cx, cy, notch, float(m["m00"]), uncertain)]
+
+    def _valley_split(self, alpha: np.ndarray, depth: float) -> list[np.ndarray]:
+        """ROI masks of same-color shapes a sub-pixel gap apart along a seam, or [].
+
+        Where two shapes of one color are less than a pixel apart, the pixels
+        of the gap are partly covered by both and the pair reads as one piece
+        at half coverage; but no pixel of the gap is fully covered, so the
+        fully covered cores (coverage VALLEY_LEVEL, 4-connected) fall apart
+        along the seam, where a person sees a fine light line. Only in a clean
+        picture: noise or compression ringing makes interiors dip too.
+        """
+        if self.per.dent or self.per.noise > VALLEY_NOISE * depth:
+            return []
+        core = cv2.compare(alpha, VALLEY_LEVEL, cv2.CMP_GE)
+        n, lab, stats, _ = cv2.connectedComponentsWithStats(core, connectivity=4)
+        big = [j for j in range(1, n) if stats[j, cv2.CC_STAT_AREA] >= MIN_PIXELS]
+        if len(big) < 2:
+            return []
+        free = np.full(alpha.shape, 255, np.uint8)
+        seeds = []
+        for j in big:
+            on = lab == j
+            free[on] = 0
+            ys, xs = np.nonzero(on)
+            seeds.append((int(ys[0]), int(xs[0])))
+        return _parts_around(free, cv2.compare(alpha, 0.5, cv2.CMP_GE), 1, seeds)
 
     def _measure_parts(
         self,
@@ -662,7 +704,8 @@ class _Roi:
         color: np.ndarray,
         depth: float,
         contact: np.ndarray | None,
-        split: bool,
+        neck: bool,
+        valley: bool,
         sever: bool = True,
     ) -> list[_Pending]:
         """The objects of a piece split into parts (ROI masks).
@@ -681,7 +724,8 @@ class _Roi:
             for j, c in enumerate(cores):
                 if j != i:
                     siblings |= c & (1 - cores[i])
-            out += self._measure_piece(a, color, depth, _with(contact, siblings), split, sever)
+            near = _with(contact, siblings)
+            out += self._measure_piece(a, color, depth, near, neck, valley, sever)
         return out
 
 
