@@ -650,20 +650,19 @@ class _Roi:
         notch = notch_features(outline, contact, dent) if outline is not None else (0.0, 0.0)
         uncertain = False
         if (
-            (neck or valley)
+            neck
             and outline is not None
             and notch[0] >= 2
             and outline.area < NECK_SOLIDITY * outline.hull_area
         ):
-            parts: list[np.ndarray] = []
-            if neck:
-                parts, uncertain = _neck_split(outline)
-                if len(parts) > 1:
-                    return self._measure_parts(alpha, parts, color, depth, contact, False, valley)
-            if valley and not uncertain:
-                parts = self._valley_split(alpha, depth)
-                if len(parts) > 1:
-                    return self._measure_parts(alpha, parts, color, depth, contact, False, False)
+            parts, uncertain = _neck_split(outline)
+            if len(parts) > 1:
+                return self._measure_parts(alpha, parts, color, depth, contact, False, valley)
+        if valley and outline is not None and not uncertain:
+            # Even a convex piece: two squares side by side make a rectangle.
+            parts = self._valley_split(alpha, depth)
+            if len(parts) > 1:
+                return self._measure_parts(alpha, parts, color, depth, contact, False, False)
         if m["m00"] < MIN_PIXELS / 2:
             return []
         cx, cy = m["m10"] / m["m00"], m["m01"] / m["m00"]

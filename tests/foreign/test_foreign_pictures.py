@@ -41,3 +41,11 @@ def test_the_drawer_draws_what_it_says() -> None:
         assert (a.image == b.image).all() and len(a.objects) >= 8
     big = draw("large", 1)
     assert big.image.shape == (1080, 1920, 3) and len(big.objects) == 60
+
+
+@pytest.mark.parametrize("seed", [8, 11, 30, 33, 50, 52, 71, 92])
+def test_touching_shapes_keep_their_shapes(seed: int) -> None:
+    # Pictures of the sweep where touching neighbours once changed a shape's
+    # notches (a neighbour's corner left at a cut, a seam's bite) or where two
+    # shapes of one color a fraction of a pixel apart were read as one.
+    assert judge(draw("gaps", seed)) == []

@@ -49,3 +49,38 @@ def test_a_star_keeps_its_notches_where_a_neighbour_pokes_into_one() -> None:
     big = max(seen.objects, key=lambda o: o.area)
     assert big.shape_descriptor[10] == 5  # concavities
     assert category(big.shape_descriptor) == "star"
+
+
+def _rect(cx: float, cy: float, w: float, h: float) -> np.ndarray:
+    return np.array(
+        [
+            (cx - w / 2, cy - h / 2),
+            (cx + w / 2, cy - h / 2),
+            (cx + w / 2, cy + h / 2),
+            (cx - w / 2, cy + h / 2),
+        ]
+    )
+
+
+def test_same_color_squares_a_fraction_of_a_pixel_apart_are_two() -> None:
+    # Side by side, 0.6 px apart along a 40 px seam: at half coverage the gap's
+    # pixels join them into one rectangle, but no pixel of the gap is full.
+    image = np.full((120, 160, 3), 255, np.uint8)
+    color = (150, 60, 20)
+    paint(image, _rect(55.3, 60.2, 40.0, 40.0), color)
+    paint(image, _rect(55.3 + 40.6, 60.2, 40.0, 40.0), color)
+    seen = perceive(image)
+    assert len(seen.objects) == 2
+    assert [category(o.shape_descriptor) for o in seen.objects] == ["square", "square"]
+    xs = sorted(o.x for o in seen.objects)
+    assert abs(xs[0] - 55.3) < 1.0 and abs(xs[1] - 95.9) < 1.0
+
+
+def test_one_shape_with_a_clean_interior_is_never_split_by_its_coverage() -> None:
+    # A long thin bar and a star's points have no fully covered core apart from
+    # the body: the valley split leaves single shapes whole.
+    image = np.full((160, 220, 3), 255, np.uint8)
+    paint(image, _rect(60.4, 80.3, 70.0, 3.2), (40, 40, 200))
+    paint(image, _star(40.0, 0.3, 160.2, 80.7), (30, 120, 30))
+    seen = perceive(image)
+    assert len(seen.objects) == 2
