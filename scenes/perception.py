@@ -676,13 +676,16 @@ class _Roi:
         Where two shapes of one color are less than a pixel apart, the pixels
         of the gap are partly covered by both and the pair reads as one piece
         at half coverage; but no pixel of the gap is fully covered, so the
-        fully covered cores (coverage VALLEY_LEVEL, 4-connected) fall apart
-        along the seam, where a person sees a fine light line. Only in a clean
+        fully covered cores (coverage VALLEY_LEVEL, eroded by a pixel,
+        4-connected) fall apart along the seam, where a person sees a fine
+        light line. Only in a clean
         picture: noise or compression ringing makes interiors dip too.
         """
         if self.per.dent or self.per.noise > VALLEY_NOISE * depth:
             return []
-        core = cv2.compare(alpha, VALLEY_LEVEL, cv2.CMP_GE)
+        # Eroded: a shape's core has an inside, a row of full pixels along an
+        # edge (some rasterisers' coverage steps) does not.
+        core = cv2.erode(cv2.compare(alpha, VALLEY_LEVEL, cv2.CMP_GE), _KERNEL)
         n, lab, stats, _ = cv2.connectedComponentsWithStats(core, connectivity=4)
         big = [j for j in range(1, n) if stats[j, cv2.CC_STAT_AREA] >= MIN_PIXELS]
         if len(big) < 2:
