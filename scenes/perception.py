@@ -686,8 +686,11 @@ class _Roi:
         # Eroded: a shape's core has an inside, a row of full pixels along an
         # edge (some rasterisers' coverage steps) does not.
         core = cv2.erode(cv2.compare(alpha, VALLEY_LEVEL, cv2.CMP_GE), _KERNEL)
-        n, lab, stats, _ = cv2.connectedComponentsWithStats(core, connectivity=4)
-        big = [j for j in range(1, n) if stats[j, cv2.CC_STAT_AREA] >= MIN_PIXELS]
+        n, lab = cv2.connectedComponents(core, connectivity=4)
+        if n <= 2:  # one core or none: one shape (the common case, without sizes)
+            return []
+        sizes = np.bincount(lab.ravel(), minlength=n)
+        big = [j for j in range(1, n) if sizes[j] >= MIN_PIXELS]
         if len(big) < 2:
             return []
         free = np.full(alpha.shape, 255, np.uint8)
