@@ -678,8 +678,8 @@ class _Roi:
         at half coverage; but no pixel of the gap is fully covered, so the
         fully covered cores (coverage VALLEY_LEVEL, eroded by a pixel,
         4-connected) fall apart along the seam, where a person sees a fine
-        light line. Only in a clean
-        picture: noise or compression ringing makes interiors dip too.
+        light line. Only in a clean picture: noise or compression ringing
+        makes interiors dip too.
         """
         if self.per.dent or self.per.noise > VALLEY_NOISE * depth:
             return []
