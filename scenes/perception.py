@@ -648,6 +648,13 @@ class _Roi:
             return self._measure_parts(alpha, parts, color, depth, contact, neck, valley, False)
         dent = self.per.dent
         notch = notch_features(outline, contact, dent) if outline is not None else (0.0, 0.0)
+        if valley and outline is not None:
+            # Before necks: the fully covered cores leave only the rim to assign,
+            # a cleaner cut than a neck's; and even a convex piece may split
+            # (two squares side by side make a rectangle).
+            parts = self._valley_split(alpha, depth)
+            if len(parts) > 1:
+                return self._measure_parts(alpha, parts, color, depth, contact, neck, False)
         uncertain = False
         if (
             neck
@@ -656,11 +663,6 @@ class _Roi:
             and outline.area < NECK_SOLIDITY * outline.hull_area
         ):
             parts, uncertain = _neck_split(outline)
-            if len(parts) > 1:
-                return self._measure_parts(alpha, parts, color, depth, contact, False, valley)
-        if valley and outline is not None and not uncertain:
-            # Even a convex piece: two squares side by side make a rectangle.
-            parts = self._valley_split(alpha, depth)
             if len(parts) > 1:
                 return self._measure_parts(alpha, parts, color, depth, contact, False, False)
         if m["m00"] < MIN_PIXELS / 2:
