@@ -401,13 +401,30 @@ def _corner_fits(hull: np.ndarray) -> tuple[list[float], np.ndarray | None]:
         fit = poly if len(poly) <= k else cv2.approxPolyN(poly, k)
         fit = fit.reshape(-1, 2)
         grown = abs(cv2.contourArea(fit)) / base - 1.0
-        # A k-gon smaller than the hull is a failed contraction (parallel sides
-        # never meet): no such k-gon. The cap: near-parallel sides that do meet
-        # can shoot a vertex far away.
-        excess.append(MAX_EXCESS if grown < -0.01 else min(MAX_EXCESS, max(0.0, grown)))
+        # A k-gon smaller than the hull, or one that leaves a hull vertex out, is
+        # a failed contraction (parallel sides never meet: OpenCV then returns a
+        # polygon through (-1, -1), whose area can by chance be the hull's): no
+        # such k-gon. The cap: near-parallel sides that do meet can shoot a
+        # vertex far away.
+        failed = grown < -0.01 or (len(fit) != len(poly) and not _encloses(fit, poly))
+        excess.append(MAX_EXCESS if failed else min(MAX_EXCESS, max(0.0, grown)))
         if k == 4 and len(fit) == 4:
             quad = fit
     return excess, quad
+
+
+def _encloses(polygon: np.ndarray, points: np.ndarray, slack: float = 0.01) -> bool:
+    """Whether a convex polygon (k, 2) holds every point, to within `slack` px."""
+    a = polygon.astype(np.float64)
+    e = np.roll(a, -1, axis=0) - a
+    p = points.reshape(-1, 2).astype(np.float64)
+    # Signed distance of each point from each edge's line, inside positive.
+    cross = e[None, :, 0] * (p[:, None, 1] - a[None, :, 1]) - e[None, :, 1] * (
+        p[:, None, 0] - a[None, :, 0]
+    )
+    length = np.maximum(np.hypot(e[:, 0], e[:, 1]), 1e-12)
+    orientation = 1.0 if cv2.contourArea(a.astype(np.float32), oriented=True) >= 0 else -1.0
+    return bool((orientation * cross / length >= -slack).all())
 
 
 def _quad_angles(quad: np.ndarray | None) -> tuple[float, float, float]:

@@ -201,3 +201,20 @@ def test_very_large_pictures_are_perceived_at_a_bounded_resolution() -> None:
     k = 5120 / 640
     pts = sorted((round(o.x / k), round(o.y / k)) for o in seen.objects)
     assert pts == sorted((round(o.x), round(o.y)) for o in truth.objects)
+
+
+
+def test_an_upright_rectangle_has_no_enclosing_triangle() -> None:
+    # A traced upright rectangle's hull (corners trimmed by anti-aliasing). Its
+    # parallel sides never meet: OpenCV's contraction to three corners fails and
+    # returns a polygon through (-1, -1) whose area is by chance the hull's.
+    from curiobot.scenes.descriptor import MAX_EXCESS, _corner_fits
+
+    hull = np.array(
+        [(37.125, 39.125), (37.125, 49.125), (36.625, 58.875), (36.375, 59.125),
+         (3.875, 59.125), (3.375, 58.875), (3.375, 48.375), (3.625, 39.125),
+         (3.875, 38.875), (36.875, 38.875)], np.float32,
+    )  # fmt: skip
+    excess, quad = _corner_fits(hull)
+    assert excess[0] == MAX_EXCESS  # no triangle encloses it
+    assert excess[1] < 0.01 and quad is not None  # a 4-gon does, closely
