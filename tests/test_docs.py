@@ -248,13 +248,28 @@ class Outcome:
     stderr: str
 
 
+def _ignored_folders() -> set[str]:
+    """Top-level names the repository's .gitignore ignores (plain names, as it lists them)."""
+    names = {"build"}
+    ignore = ROOT / ".gitignore"
+    if ignore.is_file():
+        for line in ignore.read_text(encoding="utf-8").splitlines():
+            name = line.strip().strip("/")
+            if name and not name.startswith("#") and not any(c in name for c in "*?[/!"):
+                names.add(name)
+    return names
+
+
 class Runner:
     """Runs one document's commands in one folder, as a reader would, one after another."""
 
     def __init__(self, folder: Path) -> None:
         self.folder = folder
+        # The project's folders only: a generated one (study-logs/, out/, any
+        # the .gitignore names) linked here would catch what the commands write.
+        ignored = _ignored_folders()
         for top in ROOT.iterdir():
-            if top.is_dir() and not top.name.startswith(".") and top.name != "build":
+            if top.is_dir() and not top.name.startswith(".") and top.name not in ignored:
                 (folder / top.name).symlink_to(top, target_is_directory=True)
         (folder / ".venv").symlink_to(sys.prefix, target_is_directory=True)
         self.env = {k: v for k, v in os.environ.items() if k not in ("COLORTERM", "FORCE_COLOR")}
