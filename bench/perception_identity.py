@@ -1,0 +1,105 @@
+"""Dump everything perception outputs for a fixed set of pictures, to compare two versions.
+
+A speed change to perception must leave its output identical. This writes,
+for each picture of the set, the full PerceivedScene (every object's centroid,
+color value, shape descriptor, instances, area and `uncertain`, and the
+notes; or the SceneError a refused picture gives) as JSON. Floats are written
+with repr, so two dumps are byte-identical exactly when every value is.
+
+The set: own renders of 12 and 30 objects, seeds 0..19; the 60-object
+1920x1080 render; foreign pictures (tests/foreign) of every condition, seeds 0..4.
+
+    python bench/perception_identity.py OUT.json            # dump
+    python bench/perception_identity.py OUT.json --against REF.json   # dump and compare
+
+To dump another version of the code, put it first on PYTHONPATH.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Iterator
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "foreign"))
+
+
+def pictures() -> Iterator[tuple[str, np.ndarray]]:
+    """(name, BGR picture) of the fixed set, in a fixed order."""
+    import foreign_drawer
+
+    from curiobot.scenes.generator import scene_for_seed
+    from curiobot.scenes.render import render
+
+    for m in (12, 30):
+        for seed in range(20):
+            yield f"own-{m}-{seed}", render(scene_for_seed(m, seed))
+    yield "own-60-hd", render(scene_for_seed(60, 0, width=1920, height=1080))
+    for condition in foreign_drawer.CONDITIONS:
+        for seed in range(5):
+            yield f"foreign-{condition}-{seed}", foreign_drawer.draw(condition, seed).image
+
+
+def dump() -> dict[str, object]:
+    """Every picture's perceived scene, as plain JSON values."""
+    from curiobot.scenes.model import SceneError
+    from curiobot.scenes.perception import perceive
+
+    out: dict[str, object] = {}
+    for name, image in pictures():
+        try:
+            scene = perceive(image)
+        except SceneError as exc:
+            out[name] = {"error": str(exc)}
+            continue
+        out[name] = {
+            "size": [scene.width, scene.height],
+            "notes": list(scene.notes),
+            "objects": [
+                {
+                    "id": o.id,
+                    "x": o.x,
+                    "y": o.y,
+                    "color_value": list(o.color_value),
+                    "shape_descriptor": list(o.shape_descriptor),
+                    "color_instance": o.color_instance,
+                    "shape_instance": o.shape_instance,
+                    "area": o.area,
+                    "uncertain": o.uncertain,
+                }
+                for o in scene.objects
+            ],
+        }
+    return out
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("out", type=Path, help="where to write the dump (JSON)")
+    parser.add_argument("--against", type=Path, help="a reference dump to compare with")
+    args = parser.parse_args()
+    import curiobot.scenes.perception as perception
+
+    result = dump()
+    text = json.dumps(result, indent=1, sort_keys=True) + "\n"
+    args.out.write_text(text)
+    objects = sum(len(v.get("objects", [])) for v in result.values())  # type: ignore[union-attr]
+    print(f"{len(result)} pictures, {objects} objects ({perception.__file__}) -> {args.out}")
+    if args.against is None:
+        return
+    ref = json.loads(args.against.read_text())
+    if args.against.read_text() == text:
+        print("identical to", args.against)
+        return
+    for name in ref.keys() | result.keys():
+        if ref.get(name) != result.get(name):
+            print("differs:", name)
+    sys.exit(1)
+
+
+if __name__ == "__main__":
+    main()
