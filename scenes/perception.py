@@ -311,6 +311,19 @@ def _as_bgr(image: np.ndarray) -> np.ndarray:
 
 
 _KERNEL = np.ones((3, 3), dtype=np.uint8)
+_ROW3 = np.ones((1, 3), dtype=np.uint8)
+
+
+def _channel_max(image: np.ndarray) -> np.ndarray:
+    """Each pixel's largest channel of a 3-channel picture (uint8 or float32), as max(axis=2).
+
+    A 3-wide row dilation of the interleaved channels, read at each pixel's
+    middle channel: a quarter of the time of cv2.split and two maxima on a
+    large picture, and numpy's max(axis=2) is 30 times slower.
+    """
+    h, w = image.shape[:2]
+    wide = cv2.dilate(np.ascontiguousarray(image).reshape(h, 3 * w), _ROW3)
+    return np.ascontiguousarray(wide[:, 1::3])
 
 
 @dataclass(frozen=True, slots=True)
@@ -391,11 +404,15 @@ class _Perceiver:
         else:
             self.field = bg.field(self.h, self.w)
             diff = cv2.absdiff(src, self.field)
-        ch = cv2.split(diff)
-        self.contrast = cv2.max(cv2.max(ch[0], ch[1]), ch[2])  # numpy's max(axis=2) is 8x slower
+        self.contrast = _channel_max(diff)
         seed_level = max(SEED_LEVELS, SEED_SIGMAS * noise)
         _, mask = cv2.threshold(self.contrast, seed_level, 1, cv2.THRESH_BINARY)
-        n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        # BBDT gives the same labels and stats as the default algorithm (both
+        # scan 2 x 2 blocks in the same order), and computes the stats in a
+        # third of the time.
+        _, labels, stats, _ = cv2.connectedComponentsWithStatsWithAlgorithm(
+            mask, 8, cv2.CV_32S, cv2.CCL_BBDT
+        )
         self.labels = labels
         ringing, near_strong = self._ringing()
         # JPEG's blocks move an outline by up to about a block times the
@@ -413,23 +430,22 @@ class _Perceiver:
             box = self.contrast[y : y + bh, x : x + bw][labels[y : y + bh, x : x + bw] == k]
             specks += int(box.max()) >= 2 * MIN_CONTRAST
         specks += max(0, len(small) - MAX_SPECKS * 4)
-        for k in range(1, n):
-            area = int(stats[k, cv2.CC_STAT_AREA])
-            if area < MIN_PIXELS:
+        for k, (x, y, bw, bh, area) in enumerate(stats.tolist()):
+            if k == 0 or area < MIN_PIXELS:
                 continue
-            x, y, bw, bh = (int(v) for v in stats[k, :4])
-            own = labels[y : y + bh, x : x + bw] == k
-            values = self.contrast[y : y + bh, x : x + bw][own]
+            # The component's box with 3 px of paper around it (its ROI).
+            x0, y0 = max(x - 3, 0), max(y - 3, 0)
+            x1, y1 = min(x + bw + 3, self.w), min(y + bh + 3, self.h)
+            lab = labels[y0:y1, x0:x1]
+            own = lab == k
+            values = self.contrast[y0:y1, x0:x1][own]
             if int(values.max()) < MIN_CONTRAST:
                 continue
             if ringing and near_strong is not None:
                 middle = float(np.partition(values, len(values) // 2)[len(values) // 2])
-                if (
-                    middle <= RINGING_MARGIN * ringing
-                    and near_strong[y : y + bh, x : x + bw][own].any()
-                ):
+                if middle <= RINGING_MARGIN * ringing and near_strong[y0:y1, x0:x1][own].any():
                     continue  # as faint as the ringing beside a strong edge: ringing
-            got, tex = self._component(k, stats[k])
+            got, tex = self._component(_Roi(self, x0, y0, x1, y1, lab, own))
             objects += got
             fg += area
             textured += area * tex
@@ -467,30 +483,27 @@ class _Perceiver:
         percentile of contrast RINGING_FROM..RINGING_REACH px outside strong
         pixels (STRONG_LEVELS); on a clean picture it is 0.
         """
-        strong = (self.contrast >= STRONG_LEVELS).astype(np.uint8)
-        if not strong.any():
+        # The contrast is whole levels (uint8): above STRONG_LEVELS - 1 is at least STRONG_LEVELS.
+        _, strong = cv2.threshold(self.contrast, STRONG_LEVELS - 1, 1, cv2.THRESH_BINARY)
+        if not cv2.countNonZero(strong):
             return 0.0, None
         reach = cv2.getStructuringElement(cv2.MORPH_RECT, (2 * RINGING_REACH + 1,) * 2)
         near = cv2.dilate(strong, reach)
         inner = cv2.dilate(
             strong, cv2.getStructuringElement(cv2.MORPH_RECT, (2 * RINGING_FROM + 1,) * 2)
         )
-        band = (near > 0) & (inner == 0)
-        vals = self.contrast[band]
+        band = cv2.subtract(near, inner)  # inner lies within near: 1 in near but not inner
+        vals = self.contrast[band.view(bool)]
         if vals.size < 50:
             return 0.0, None
-        level = float(np.percentile(vals, RINGING_PERCENTILE))
+        # From the histogram of the levels: one pass, where np.percentile sorts.
+        level = histogram_percentile(np.bincount(vals, minlength=256), RINGING_PERCENTILE)
         return (level if level >= SEED_LEVELS else 0.0), near
 
     # -- one component -------------------------------------------------------------
 
-    def _component(self, k: int, stat: np.ndarray) -> tuple[list[_Pending], bool]:
-        """The objects of component k, and whether its interior is textured."""
-        x0 = max(int(stat[cv2.CC_STAT_LEFT]) - 3, 0)
-        y0 = max(int(stat[cv2.CC_STAT_TOP]) - 3, 0)
-        x1 = min(int(stat[cv2.CC_STAT_LEFT] + stat[cv2.CC_STAT_WIDTH]) + 3, self.w)
-        y1 = min(int(stat[cv2.CC_STAT_TOP] + stat[cv2.CC_STAT_HEIGHT]) + 3, self.h)
-        roi = _Roi(self, k, x0, y0, x1, y1)
+    def _component(self, roi: _Roi) -> tuple[list[_Pending], bool]:
+        """The objects of one component (its ROI), and whether its interior is textured."""
         parts, textured = roi.color_parts()
         out: list[_Pending] = []
         for part_mask, color in parts:
@@ -501,12 +514,15 @@ class _Perceiver:
 class _Roi:
     """A component's box, with the arrays its objects are measured from."""
 
-    def __init__(self, per: _Perceiver, k: int, x0: int, y0: int, x1: int, y1: int) -> None:
+    def __init__(
+        self, per: _Perceiver, x0: int, y0: int, x1: int, y1: int, lab: np.ndarray, own: np.ndarray
+    ) -> None:
+        """`lab` is the picture's component labels in the box, `own` (bool) the component's."""
         self.per = per
         self.x0, self.y0 = x0, y0
-        lab = per.labels[y0:y1, x0:x1]
-        self.own = (lab == k).astype(np.uint8)
-        self.others = ((lab != k) & (lab != 0)).astype(np.uint8)
+        # Masks of 0 and 1: bool arrays viewed as bytes, no copies.
+        self.own = own.view(np.uint8)
+        self.others = np.not_equal(lab, 0).view(np.uint8) ^ self.own
         pix = per.src[y0:y1, x0:x1]
         self.pix = pix
         if per.field is None:
@@ -516,13 +532,13 @@ class _Roi:
             # Colors as if lit like the paper's brightest part.
             gain = per.ref / np.maximum(per.field[y0:y1, x0:x1].astype(np.float32), 1.0)
             self.norm = pix.astype(np.float32) * gain
-            self.contrast = np.abs(self.norm - per.ref).max(axis=2)
+            self.contrast = _channel_max(np.abs(self.norm - per.ref))
 
     def _interior(self, mask: np.ndarray) -> np.ndarray:
         core = cv2.erode(mask, _KERNEL, iterations=2)
-        if not core.any():
+        if not cv2.countNonZero(core):
             core = cv2.erode(mask, _KERNEL, iterations=1)
-        return core.astype(bool)
+        return core.view(bool)  # 0 and 1: valid bools
 
     def color_parts(self) -> tuple[list[tuple[np.ndarray, np.ndarray]], bool]:
         """[(mask, BGR color)] of the component's color parts, and whether it is textured."""
@@ -532,6 +548,10 @@ class _Roi:
         else:  # a sliver: its strongest pixels are the least blended with the paper
             d = self.contrast[self.own.astype(bool)]
             samples = self.norm[self.own.astype(bool)][d >= np.percentile(d, 75)]
+        if (samples == samples[0]).all():
+            # One color exactly (a rendered shape): its median, no deviation,
+            # flat, which the tests below would find at more cost.
+            return [(self.own, _median(samples[:1]))], False
         color = _median(samples)
         dev = np.abs(samples.astype(np.float32) - color.astype(np.float32)).max(axis=1)
         flat = max(FLAT_LEVELS, FLAT_SIGMAS * self.per.noise)
@@ -587,19 +607,26 @@ class _Roi:
         depth = float(np.abs(color.astype(np.float32) - per.ref).max())
         if depth < MIN_CONTRAST:
             return []
-        blocked = self.others.copy()
-        for r in rivals:
-            blocked |= r
-        region = cv2.dilate(part, _KERNEL) & (1 - blocked)
+        blocked = self.others
+        if rivals:
+            blocked = blocked.copy()
+            for r in rivals:
+                blocked |= r
+        # All masks are 0 and 1: the saturated difference is "in one, not the other".
+        region = cv2.subtract(cv2.dilate(part, _KERNEL), blocked)
         # Where this part touches another shape (a rival color part).
         self.contact = (
             cv2.dilate(sum(rivals, np.zeros_like(part)), _KERNEL, iterations=2) if rivals else None
         )
-        alpha = np.clip(self.contrast.astype(np.float32) / depth, 0.0, 1.0) * region
+        # The coverage: contrast / depth, at most 1, within the region (the
+        # contrast is never negative, so only the upper clip acts).
+        alpha = np.divide(self.contrast, np.float32(depth), dtype=np.float32)
+        np.minimum(alpha, np.float32(1.0), out=alpha)
+        np.multiply(alpha, region, out=alpha)
         half = cv2.compare(alpha, 0.5, cv2.CMP_GE)
         n, lab = cv2.connectedComponents(half, connectivity=8)
         if n <= 2:  # one piece (or none): no sizes needed
-            return self._measure_piece(alpha, color, depth)
+            return self._measure_piece(alpha, color, depth, half=half)
         sizes = np.bincount(lab.ravel(), minlength=n)
         big = [j for j in range(1, n) if sizes[j] >= MIN_PIXELS // 2]
         if len(big) <= 1:
@@ -622,11 +649,13 @@ class _Roi:
         depth: float,
         split: bool = True,
         sever: bool = True,
+        half: np.ndarray | None = None,
     ) -> list[_Pending]:
+        """The objects of one piece's coverage `alpha` (`half`: alpha >= 1/2, if known)."""
         m = cv2.moments(alpha)
         if m["m00"] <= 0:
             return []
-        outline = trace(_unalias(alpha), MIN_PIXELS if sever else math.inf)
+        outline = trace(_unalias(alpha, half), MIN_PIXELS if sever else math.inf)
         if outline is not None and outline.others:
             out: list[_Pending] = []
             for p in _outline_split(outline):
@@ -660,7 +689,7 @@ class _Roi:
         return [_Pending(x, y, bgr, outline, m, cx, cy, notch, float(m["m00"]), uncertain)]
 
 
-def _unalias(alpha: np.ndarray) -> np.ndarray:
+def _unalias(alpha: np.ndarray, half: np.ndarray | None = None) -> np.ndarray:
     """The coverage to trace: an aliased (hard-edged) one smoothed by half a pixel.
 
     A shape drawn without anti-aliasing has a staircase outline, whose steps
@@ -670,13 +699,19 @@ def _unalias(alpha: np.ndarray) -> np.ndarray:
     UNALIAS_SIGMA px), which puts the half-coverage line where the staircase's
     average lies. Anti-aliased outlines are traced as they are.
     """
-    half = cv2.compare(alpha, 0.5, cv2.CMP_GE)
+    if half is None:
+        half = cv2.compare(alpha, 0.5, cv2.CMP_GE)
     ring = cv2.countNonZero(half) - cv2.countNonZero(cv2.erode(half, _KERNEL))
-    partial = int(np.count_nonzero((alpha > 0.15) & (alpha < 0.85)))
+    # 0.15 < alpha < 0.85 in float32, as inRange's inclusive bounds.
+    partial = cv2.countNonZero(cv2.inRange(alpha, _PARTIAL_LOW, _PARTIAL_HIGH))
     if ring <= 0 or partial >= ALIASED_SHARE * ring:
         return alpha
     return cv2.GaussianBlur(alpha, (0, 0), UNALIAS_SIGMA)
 
+
+#: The float32 values just inside (0.15, 0.85): partly covered pixels (see _unalias).
+_PARTIAL_LOW = float(np.nextafter(np.float32(0.15), np.float32(1.0)))
+_PARTIAL_HIGH = float(np.nextafter(np.float32(0.85), np.float32(0.0)))
 
 #: Colors are clustered on at most this many of a blob's interior samples.
 _CLUSTER_SAMPLES = 3000
@@ -737,6 +772,28 @@ def _median(samples: np.ndarray) -> np.ndarray:
     if exact:
         return (part[k - 1].astype(np.float64) + part[k]) / 2
     return (part[k - 1] + part[k]) / 2
+
+
+def histogram_percentile(counts: np.ndarray, q: float) -> float:
+    """np.percentile(values, q) (its default, linear method) of the values 0, 1, 2, ...
+    that occur counts[0], counts[1], ... times (counts whole numbers, at least one).
+
+    The same arithmetic as numpy's: the two order statistics around the index
+    q / 100 * (n - 1), interpolated as numpy's _lerp does, so the value is the
+    same to the last bit.
+    """
+    cum = np.cumsum(counts, dtype=np.float64)
+    n = int(cum[-1])
+    virtual = (n - 1) * (q / 100)
+    if virtual >= n - 1:
+        return float(np.searchsorted(cum, n - 1, side="right"))
+    below = math.floor(virtual)
+    a, b = (int(v) for v in np.searchsorted(cum, [below, below + 1], side="right"))
+    gamma = virtual - below
+    diff = b - a
+    if gamma >= 0.5:
+        return b - diff * (1 - gamma)
+    return a + diff * gamma
 
 
 def _quantile(values: np.ndarray, q: float) -> float:
