@@ -126,6 +126,14 @@ def notch_features(
     if len(simple) < 4:
         return 0.0, 0.0
     idx = cv2.convexHull(simple, returnPoints=False)
+    try:
+        d = cv2.convexityDefects(simple, idx)
+    except cv2.error:  # hull indices not monotonic: polygon_defects computes them itself
+        d = None
+    else:
+        if d is None:  # convex: no defects
+            return 0.0, 0.0
+        return _notches_of_defects(simple, d, outline.hull_area, contact, dent)
     depths, areas, deepest = polygon_defects(simple, idx)
     depths, areas = depths / f, areas / (f * f)
     if contact is not None and len(depths):
@@ -137,6 +145,52 @@ def notch_features(
     hull_area = outline.hull_area
     count = notches(depths, areas, hull_area, dent)
     return float(count), float(areas.max(initial=0.0)) / hull_area
+
+
+def _notches_of_defects(
+    contour: np.ndarray,
+    defects: np.ndarray,
+    hull_area: float,
+    contact: np.ndarray | None,
+    dent: float,
+) -> tuple[float, float]:
+    """notch_features from OpenCV's convexity defects of the simplified outline.
+
+    The same arithmetic as polygon_defects and notches, in plain Python: the
+    simplified outline has a few dozen points and a few defects, where numpy's
+    per-call cost is most of the work. The shoelace sums are of integer
+    coordinates, so exact (as they are in float64), and every other step is
+    the same float operation in the same order.
+    """
+    f = OUTLINE_UPSAMPLE
+    pts = contour.reshape(-1, 2).tolist()
+    cum = [0]
+    acc = 0
+    x0, y0 = pts[0]
+    for x1, y1 in pts[1:]:
+        acc += x0 * y1 - x1 * y0
+        cum.append(acc)
+        x0, y0 = x1, y1
+    cum.append(acc + x0 * pts[0][1] - pts[0][0] * y0)  # the closing step
+    limit = max(DEFECT_RELATIVE * math.sqrt(hull_area), DEFECT_PIXELS + dent)
+    count = 0
+    largest = 0.0
+    for s, e, deepest, fixed in defects.reshape(-1, 4).tolist():
+        run = cum[e] - cum[s] if e >= s else cum[-1] - cum[s] + cum[e]
+        (xs, ys), (xe, ye) = pts[s], pts[e]
+        area = float(abs(run + (xe * ys - xs * ye))) / 2 / (f * f)
+        depth = fixed / 256.0 / f
+        largest = max(largest, area)
+        if contact is not None and depth < CONTACT_PIXELS + dent:
+            # The deepest point back in ROI pixels: (u + 1/2) / f - 1/2.
+            px, py = pts[deepest]
+            r = min(max(round((py + 0.5) / f - 0.5), 0), contact.shape[0] - 1)
+            c = min(max(round((px + 0.5) / f - 0.5), 0), contact.shape[1] - 1)
+            if contact[r, c] > 0:
+                depth = 0.0
+        sharp = depth * depth >= NOTCH_SHARPNESS * max(area, 1e-9)
+        count += depth >= limit and (depth >= DENT_PIXELS + dent or sharp)
+    return float(count), largest / hull_area
 
 
 def polygon_defects(

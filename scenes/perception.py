@@ -438,10 +438,10 @@ class _Perceiver:
             x1, y1 = min(x + bw + 3, self.w), min(y + bh + 3, self.h)
             lab = labels[y0:y1, x0:x1]
             own = lab == k
-            values = self.contrast[y0:y1, x0:x1][own]
-            if int(values.max()) < MIN_CONTRAST:
+            if cv2.minMaxLoc(self.contrast[y0:y1, x0:x1], own.view(np.uint8))[1] < MIN_CONTRAST:
                 continue
             if ringing and near_strong is not None:
+                values = self.contrast[y0:y1, x0:x1][own]
                 middle = float(np.partition(values, len(values) // 2)[len(values) // 2])
                 if middle <= RINGING_MARGIN * ringing and near_strong[y0:y1, x0:x1][own].any():
                     continue  # as faint as the ringing beside a strong edge: ringing
@@ -540,18 +540,28 @@ class _Roi:
             core = cv2.erode(mask, _KERNEL, iterations=1)
         return core.view(bool)  # 0 and 1: valid bools
 
+    def _uniform(self, core: np.ndarray) -> np.ndarray | None:
+        """The color of the interior `core` (bool) when every pixel there has it, else None."""
+        at = int(np.argmax(core))  # the first interior pixel
+        if not core.flat[at]:
+            return None
+        first = self.norm[divmod(at, core.shape[1])]
+        bound = tuple(first.tolist())
+        same = cv2.inRange(self.norm, bound, bound)
+        return first if cv2.minMaxLoc(same, core.view(np.uint8))[0] == 255 else None
+
     def color_parts(self) -> tuple[list[tuple[np.ndarray, np.ndarray]], bool]:
         """[(mask, BGR color)] of the component's color parts, and whether it is textured."""
         core = self._interior(self.own)
+        if self.norm.dtype == np.uint8 and (first := self._uniform(core)) is not None:
+            # One color exactly (a rendered shape on flat paper): its median, no
+            # deviation, flat, which the tests below would find at more cost.
+            return [(self.own, first.astype(np.float64))], False
         if core.any():
             samples = self.norm[core]
         else:  # a sliver: its strongest pixels are the least blended with the paper
             d = self.contrast[self.own.astype(bool)]
             samples = self.norm[self.own.astype(bool)][d >= np.percentile(d, 75)]
-        if (samples == samples[0]).all():
-            # One color exactly (a rendered shape): its median, no deviation,
-            # flat, which the tests below would find at more cost.
-            return [(self.own, _median(samples[:1]))], False
         color = _median(samples)
         dev = np.abs(samples.astype(np.float32) - color.astype(np.float32)).max(axis=1)
         flat = max(FLAT_LEVELS, FLAT_SIGMAS * self.per.noise)

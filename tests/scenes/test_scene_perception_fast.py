@@ -6,6 +6,16 @@ import cv2
 import numpy as np
 import pytest
 
+from curiobot.scenes.descriptor import (
+    CONTACT_PIXELS,
+    OUTLINE_UPSAMPLE,
+    SMOOTH_PIXELS,
+    Outline,
+    notch_features,
+    notches,
+    polygon_defects,
+    trace,
+)
 from curiobot.scenes.perception import (
     _PARTIAL_HIGH,
     _PARTIAL_LOW,
@@ -78,3 +88,54 @@ def test_partial_coverage_bounds_are_numpys_strict_float32_ones() -> None:
     alpha[pick] = rng.choice(near, int(pick.sum()))
     want = int(np.count_nonzero((alpha > 0.15) & (alpha < 0.85)))
     assert cv2.countNonZero(cv2.inRange(alpha, _PARTIAL_LOW, _PARTIAL_HIGH)) == want
+
+
+def _numpy_notch_features(
+    outline: Outline, contact: np.ndarray | None, dent: float
+) -> tuple[float, float]:
+    """notch_features as numpy arrays compute it (polygon_defects, then notches)."""
+    f = OUTLINE_UPSAMPLE
+    simple = cv2.approxPolyDP(outline.contour, SMOOTH_PIXELS * f, True)
+    if len(simple) < 4:
+        return 0.0, 0.0
+    idx = cv2.convexHull(simple, returnPoints=False)
+    depths, areas, deepest = polygon_defects(simple, idx)
+    depths, areas = depths / f, areas / (f * f)
+    if contact is not None and len(depths):
+        r = np.clip(np.rint((deepest[:, 1] + 0.5) / f - 0.5).astype(int), 0, contact.shape[0] - 1)
+        c = np.clip(np.rint((deepest[:, 0] + 0.5) / f - 0.5).astype(int), 0, contact.shape[1] - 1)
+        shallow = depths < CONTACT_PIXELS + dent
+        depths = np.where((contact[r, c] > 0) & shallow, 0.0, depths)
+    count = notches(depths, areas, outline.hull_area, dent)
+    return float(count), float(areas.max(initial=0.0)) / outline.hull_area
+
+
+def test_notch_features_are_the_numpy_computation() -> None:
+    rng = np.random.default_rng(6)
+    checked = 0
+    for i in range(300):
+        # A wobbly star of 3..9 points, rendered as a coverage map.
+        k = int(rng.integers(3, 10))
+        size = int(rng.integers(24, 90))
+        ang = np.sort(rng.uniform(0, 2 * np.pi, 2 * k))
+        rad = np.where(
+            np.arange(2 * k) % 2, rng.uniform(0.2, 0.5, 2 * k), rng.uniform(0.6, 1.0, 2 * k)
+        )
+        poly = np.stack([np.cos(ang) * rad, np.sin(ang) * rad], axis=1) * size * 0.45 + size / 2
+        canvas = np.zeros((size * 8, size * 8), np.uint8)
+        cv2.fillPoly(canvas, [np.rint(poly * 8).astype(np.int32)], 255)
+        alpha = (
+            cv2.resize(canvas, (size, size), interpolation=cv2.INTER_AREA).astype(np.float32) / 255
+        )
+        outline = trace(alpha)
+        if outline is None:
+            continue
+        contact = None
+        if i % 2:
+            contact = (rng.random((size, size)) < 0.3).astype(np.uint8)
+        dent = [0.0, 0.7, 2.0][i % 3]
+        assert notch_features(outline, contact, dent) == _numpy_notch_features(
+            outline, contact, dent
+        )
+        checked += 1
+    assert checked > 250
