@@ -383,7 +383,7 @@ def _describe_one(
         size,
         perimeter,
     )
-    return tuple(round(float(v), 6) for v in values)
+    return tuple([round(float(v), 6) for v in values])
 
 
 def _deepest(outline: Outline) -> float:
@@ -468,7 +468,7 @@ def _quad_angles(quad: np.ndarray | None) -> tuple[float, float, float]:
     """(parallel_min, parallel_max, corner_skew) of a 4-gon, in degrees."""
     if quad is None or len(quad) != 4:
         return (90.0, 90.0, 90.0)
-    pts = [(float(x), float(y)) for x, y in quad]  # four points: plain floats are faster
+    pts = [(float(x), float(y)) for x, y in quad.tolist()]  # four points: plain floats are faster
     ang = [
         math.degrees(math.atan2(pts[(i + 1) % 4][1] - pts[i][1], pts[(i + 1) % 4][0] - pts[i][0]))
         for i in range(4)

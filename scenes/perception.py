@@ -964,13 +964,25 @@ def _group_shapes(descs: list[tuple[float, ...]]) -> list[int]:
 
 
 def _components(n: int, pairs: np.ndarray) -> list[int]:
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+    """Connected components of n nodes joined by `pairs`, numbered by first appearance.
 
-    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-    _, labels = connected_components(graph, directed=False)
+    A union-find in plain Python: the graph has as many nodes as the picture
+    has objects, where building a sparse matrix costs more than the search.
+    """
+    parent = list(range(n))
+
+    def root(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]  # path halving
+            i = parent[i]
+        return i
+
+    for a, b in pairs.tolist():
+        ra, rb = root(a), root(b)
+        if ra != rb:
+            parent[max(ra, rb)] = min(ra, rb)
     numbers: dict[int, int] = {}
-    return [numbers.setdefault(int(label), len(numbers)) for label in labels]
+    return [numbers.setdefault(root(i), len(numbers)) for i in range(n)]
 
 
 def same_color(lab_a: tuple[float, ...], lab_b: tuple[float, ...]) -> bool:

@@ -20,6 +20,7 @@ from curiobot.scenes.perception import (
     _PARTIAL_HIGH,
     _PARTIAL_LOW,
     _channel_max,
+    _components,
     histogram_percentile,
 )
 
@@ -139,3 +140,20 @@ def test_notch_features_are_the_numpy_computation() -> None:
         )
         checked += 1
     assert checked > 250
+
+
+def test_components_are_scipys_numbered_by_first_appearance() -> None:
+    from scipy.sparse import coo_matrix
+    from scipy.sparse.csgraph import connected_components
+
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        n = int(rng.integers(1, 60))
+        pairs = rng.integers(0, n, (int(rng.integers(0, 2 * n)), 2))
+        graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
+        _, labels = connected_components(graph, directed=False)
+        numbers: dict[int, int] = {}
+        want = [numbers.setdefault(int(label), len(numbers)) for label in labels]
+        assert _components(n, pairs) == want
+    assert _components(4, np.array([[3, 1], [2, 0]])) == [0, 1, 0, 1]
+    assert _components(3, np.zeros((0, 2), int)) == [0, 1, 2]
