@@ -84,7 +84,8 @@ def main() -> None:
                 slot["cpu"] += t["cpu"]  # type: ignore[index]
     print(f"A: {modules['A']}\nB: {modules['B']}")
     print(f"{args.rounds} processes per version, {args.repeat} runs each; medians in ms")
-    print(f"{'picture':22s} {'A wall':>8s} {'B wall':>8s} {'B/A':>6s} {'A cpu':>8s} {'B cpu':>8s} {'B/A':>6s}")
+    heads = ("A wall", "B wall", "B/A", "A cpu", "B cpu", "B/A")
+    print(f"{'picture':22s} " + " ".join(f"{h:>8s}" if "/" not in h else f"{h:>6s}" for h in heads))
     for label, *_ in PICTURES:
         a, b = times["A"][label], times["B"][label]
         aw, bw = statistics.median(a["wall"]), statistics.median(b["wall"])

@@ -7,7 +7,8 @@ notes; or the SceneError a refused picture gives) as JSON. Floats are written
 with repr, so two dumps are byte-identical exactly when every value is.
 
 The set: own renders of 12 and 30 objects, seeds 0..19; the 60-object
-1920x1080 render; foreign pictures (tests/foreign) of every condition, seeds 0..4.
+1920x1080 render; foreign pictures (tests/foreign) of every condition, seeds 0..4;
+and the extra pictures of `extra_pictures`.
 
     python bench/perception_identity.py OUT.json            # dump
     python bench/perception_identity.py OUT.json --against REF.json   # dump and compare
@@ -42,6 +43,42 @@ def pictures() -> Iterator[tuple[str, np.ndarray]]:
     for condition in foreign_drawer.CONDITIONS:
         for seed in range(5):
             yield f"foreign-{condition}-{seed}", foreign_drawer.draw(condition, seed).image
+    yield from extra_pictures()
+
+
+def extra_pictures() -> Iterator[tuple[str, np.ndarray]]:
+    """Pictures for paths the set above visits rarely or never.
+
+    Lit unevenly, noisy and compressed ones (the background field, ringing),
+    blobs split at a neck and kept as one (`uncertain`), specks, a noise
+    field, a grey and a transparent picture.
+    """
+    import cv2
+    import foreign_drawer
+
+    for condition in ("gradient", "noise", "jpeg", "gaps"):
+        for seed in range(5, 10):
+            yield f"foreign-{condition}-{seed}", foreign_drawer.draw(condition, seed).image
+    neck = np.full((200, 300, 3), 255, np.uint8)
+    for x in (80, 158):
+        cv2.circle(neck, (x, 100), 39, (40, 40, 180), -1, cv2.LINE_AA)
+    cv2.rectangle(neck, (200, 30), (260, 90), (40, 40, 180), -1)
+    yield "neck", neck
+    uncertain = np.full((200, 300, 3), 255, np.uint8)
+    cv2.rectangle(uncertain, (60, 40), (140, 120), (40, 120, 40), -1)
+    cv2.rectangle(uncertain, (141, 76), (221, 156), (40, 120, 40), -1)
+    yield "uncertain", uncertain
+    rng = np.random.default_rng(2)
+    yield "noise-field", rng.integers(0, 256, (300, 400, 3), dtype=np.uint8)
+    specks = np.full((600, 800, 3), 255, np.uint8)
+    ys, xs = rng.integers(2, 598, 3000), rng.integers(2, 798, 3000)
+    specks[ys, xs] = (20, 20, 20)
+    yield "specks", specks
+    some = foreign_drawer.draw("clean", 7).image
+    yield "grey", cv2.cvtColor(some, cv2.COLOR_BGR2GRAY)
+    rgba = cv2.cvtColor(some, cv2.COLOR_BGR2BGRA)
+    rgba[:, : rgba.shape[1] // 3, 3] = 0
+    yield "transparent", rgba
 
 
 def dump() -> dict[str, object]:

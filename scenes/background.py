@@ -83,9 +83,9 @@ class Background:
         full = cv2.resize(
             self.blocks, (gw * self.block, gh * self.block), interpolation=cv2.INTER_LINEAR
         )
-        return np.ascontiguousarray(
-            np.clip(np.rint(full[:height, :width]), 0, 255).astype(np.uint8)
-        )
+        # Rounded half to even and saturated to 0..255, as np.rint, np.clip and
+        # astype(uint8) would, in one pass (OpenCV's conversion of a float sum).
+        return cv2.add(full[:height, :width], 0.0, dtype=cv2.CV_8U)
 
 
 def estimate(bgr: np.ndarray) -> Background:

@@ -530,9 +530,12 @@ class _Roi:
             self.contrast = per.contrast[y0:y1, x0:x1]
         else:
             # Colors as if lit like the paper's brightest part.
-            gain = per.ref / np.maximum(per.field[y0:y1, x0:x1].astype(np.float32), 1.0)
-            self.norm = pix.astype(np.float32) * gain
-            self.contrast = _channel_max(np.abs(self.norm - per.ref))
+            # (The field is whole levels: its maximum with 1 is taken before
+            # the conversion to float32, the same values with one pass less.)
+            gain = per.ref / np.maximum(per.field[y0:y1, x0:x1], 1)
+            self.norm = pix * gain  # float32
+            away = np.subtract(self.norm, per.ref)
+            self.contrast = _channel_max(np.abs(away, out=away))
 
     def _interior(self, mask: np.ndarray) -> np.ndarray:
         core = cv2.erode(mask, _KERNEL, iterations=2)

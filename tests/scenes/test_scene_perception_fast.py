@@ -6,6 +6,7 @@ import cv2
 import numpy as np
 import pytest
 
+from curiobot.scenes.background import Background
 from curiobot.scenes.descriptor import (
     CONTACT_PIXELS,
     OUTLINE_UPSAMPLE,
@@ -157,3 +158,16 @@ def test_components_are_scipys_numbered_by_first_appearance() -> None:
         assert _components(n, pairs) == want
     assert _components(4, np.array([[3, 1], [2, 0]])) == [0, 1, 0, 1]
     assert _components(3, np.zeros((0, 2), int)) == [0, 1, 2]
+
+
+def test_background_field_is_rounded_half_to_even_and_saturated() -> None:
+    rng = np.random.default_rng(8)
+    blocks = (rng.random((6, 9, 3)) * 300 - 20).astype(np.float32)
+    blocks[0, 0] = (0.5, 1.5, 254.5)  # halves round to even
+    bg = Background((255.0, 255.0, 255.0), blocks, 16, 1.0, 1.0, 0.0)
+    field = bg.field(90, 140)
+    full = cv2.resize(blocks, (9 * 16, 6 * 16), interpolation=cv2.INTER_LINEAR)
+    want = np.clip(np.rint(full[:90, :140]), 0, 255).astype(np.uint8)
+    assert field.dtype == np.uint8 and field.flags["C_CONTIGUOUS"]
+    assert np.array_equal(field, want)
+    assert (field == 0).any() and (field == 255).any()  # both ends saturate
