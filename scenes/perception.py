@@ -836,10 +836,15 @@ def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
     mask = np.ascontiguousarray(outline.mask[1::2, 1::2])
     dist = cv2.distanceTransform(mask, cv2.DIST_L2, 5)
     peak = cv2.dilate(dist, np.ones((5, 5), np.uint8))
-    cand = np.argwhere((dist >= peak) & (dist >= 2.0 * f))
-    if len(cand) < 2:
+    # Local maxima at least 2 px high, in row-major order (as np.argwhere lists them).
+    maxima = cv2.bitwise_and(
+        cv2.compare(dist, peak, cv2.CMP_GE), cv2.compare(dist, 2.0 * f, cv2.CMP_GE)
+    )
+    found = cv2.findNonZero(maxima)
+    if found is None or len(found) < 2:
         return [np.ones((mask.shape[0] // f, mask.shape[1] // f), np.uint8)], False
-    heights = dist[cand[:, 0], cand[:, 1]]
+    xy = found.reshape(-1, 2)
+    heights = dist[xy[:, 1], xy[:, 0]]
     order = np.argsort(-heights, kind="stable")
     kept: list[tuple[int, int, float]] = []
     seen: list[tuple[int, int, float]] = []
@@ -849,12 +854,14 @@ def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
     def labels_at(level: float) -> np.ndarray:
         key = int(level)  # whole upsampled pixels: close levels share one labelling
         if key not in levels:
-            _, levels[key] = cv2.connectedComponents((dist >= key).astype(np.uint8), connectivity=8)
+            _, levels[key] = cv2.connectedComponents(
+                cv2.compare(dist, key, cv2.CMP_GE), connectivity=8
+            )
         return levels[key]
 
-    for i in order:
-        y, x = int(cand[i, 0]), int(cand[i, 1])
-        r = float(heights[i])
+    for y, x, r in zip(
+        xy[order, 1].tolist(), xy[order, 0].tolist(), heights[order].tolist(), strict=True
+    ):
         # Within the inscribed disc of a higher maximum: the same part.
         if any((y - sy) ** 2 + (x - sx) ** 2 <= sr * sr for sy, sx, sr in seen):
             continue
