@@ -468,19 +468,25 @@ def _quad_angles(quad: np.ndarray | None) -> tuple[float, float, float]:
     """(parallel_min, parallel_max, corner_skew) of a 4-gon, in degrees."""
     if quad is None or len(quad) != 4:
         return (90.0, 90.0, 90.0)
-    pts = [(float(x), float(y)) for x, y in quad.tolist()]  # four points: plain floats are faster
-    ang = [
-        math.degrees(math.atan2(pts[(i + 1) % 4][1] - pts[i][1], pts[(i + 1) % 4][0] - pts[i][0]))
-        for i in range(4)
-    ]
-
-    def between(a: float, b: float) -> float:
-        d = abs(a - b) % 180.0
-        return min(d, 180.0 - d)  # lines, not directions
-
-    pa, pb = between(ang[0], ang[2]), between(ang[1], ang[3])
-    skew = max(abs(90.0 - between(ang[i], ang[(i + 1) % 4])) for i in range(4))
+    # Four points: plain floats, and no loops, are faster than numpy here.
+    (x0, y0), (x1, y1), (x2, y2), (x3, y3) = quad.astype(np.float64).tolist()
+    deg, atan2 = math.degrees, math.atan2
+    a0, a1 = deg(atan2(y1 - y0, x1 - x0)), deg(atan2(y2 - y1, x2 - x1))
+    a2, a3 = deg(atan2(y3 - y2, x3 - x2)), deg(atan2(y0 - y3, x0 - x3))
+    pa, pb = _between(a0, a2), _between(a1, a3)
+    skew = max(
+        abs(90.0 - _between(a0, a1)),
+        abs(90.0 - _between(a1, a2)),
+        abs(90.0 - _between(a2, a3)),
+        abs(90.0 - _between(a3, a0)),
+    )
     return (min(pa, pb), max(pa, pb), skew)
+
+
+def _between(a: float, b: float) -> float:
+    """The angle between two lines of directions a and b (degrees), 0..90."""
+    d = abs(a - b) % 180.0
+    return min(d, 180.0 - d)  # lines, not directions
 
 
 def _segments(

@@ -545,13 +545,14 @@ class _Roi:
 
     def _uniform(self, core: np.ndarray) -> np.ndarray | None:
         """The color of the interior `core` (bool) when every pixel there has it, else None."""
-        at = int(np.argmax(core))  # the first interior pixel
-        if not core.flat[at]:
+        inside = core.view(np.uint8)
+        _, any_inside, _, (x, y) = cv2.minMaxLoc(inside)  # an interior pixel, if any
+        if not any_inside:
             return None
-        first = self.norm[divmod(at, core.shape[1])]
+        first = self.norm[y, x]
         bound = tuple(first.tolist())
         same = cv2.inRange(self.norm, bound, bound)
-        return first if cv2.minMaxLoc(same, core.view(np.uint8))[0] == 255 else None
+        return first if cv2.minMaxLoc(same, inside)[0] == 255 else None
 
     def color_parts(self) -> tuple[list[tuple[np.ndarray, np.ndarray]], bool]:
         """[(mask, BGR color)] of the component's color parts, and whether it is textured."""

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import cv2
 import numpy as np
 import pytest
@@ -12,6 +14,8 @@ from curiobot.scenes.descriptor import (
     OUTLINE_UPSAMPLE,
     SMOOTH_PIXELS,
     Outline,
+    _between,
+    _quad_angles,
     notch_features,
     notches,
     polygon_defects,
@@ -171,3 +175,31 @@ def test_background_field_is_rounded_half_to_even_and_saturated() -> None:
     assert field.dtype == np.uint8 and field.flags["C_CONTIGUOUS"]
     assert np.array_equal(field, want)
     assert (field == 0).any() and (field == 255).any()  # both ends saturate
+
+
+def _loop_quad_angles(quad: np.ndarray) -> tuple[float, float, float]:
+    """The 4-gon's angles as a loop over its sides computes them."""
+    pts = [(float(x), float(y)) for x, y in quad]
+    ang = [
+        math.degrees(math.atan2(pts[(i + 1) % 4][1] - pts[i][1], pts[(i + 1) % 4][0] - pts[i][0]))
+        for i in range(4)
+    ]
+
+    def between(a: float, b: float) -> float:
+        d = abs(a - b) % 180.0
+        return min(d, 180.0 - d)
+
+    pa, pb = between(ang[0], ang[2]), between(ang[1], ang[3])
+    skew = max(abs(90.0 - between(ang[i], ang[(i + 1) % 4])) for i in range(4))
+    return (min(pa, pb), max(pa, pb), skew)
+
+
+def test_quad_angles_are_the_loop_over_sides() -> None:
+    rng = np.random.default_rng(9)
+    for _ in range(500):
+        quad = (rng.random((4, 2)) * 100).astype(np.float32)
+        assert _quad_angles(quad) == _loop_quad_angles(quad)
+    square = np.array([[0, 0], [10, 0], [10, 10], [0, 10]], np.float32)
+    assert _quad_angles(square) == (0.0, 0.0, 0.0)
+    assert _quad_angles(None) == (90.0, 90.0, 90.0)
+    assert _between(10.0, 190.0) == 0.0 and _between(0.0, 100.0) == 80.0
