@@ -487,11 +487,13 @@ class _Perceiver:
         _, strong = cv2.threshold(self.contrast, STRONG_LEVELS - 1, 1, cv2.THRESH_BINARY)
         if not cv2.countNonZero(strong):
             return 0.0, None
-        reach = cv2.getStructuringElement(cv2.MORPH_RECT, (2 * RINGING_REACH + 1,) * 2)
-        near = cv2.dilate(strong, reach)
         inner = cv2.dilate(
             strong, cv2.getStructuringElement(cv2.MORPH_RECT, (2 * RINGING_FROM + 1,) * 2)
         )
+        # Square dilations add up: the inner one grown by the rest of the reach
+        # is the full reach, from fewer pixels per output pixel.
+        rest = 2 * (RINGING_REACH - RINGING_FROM) + 1
+        near = cv2.dilate(inner, cv2.getStructuringElement(cv2.MORPH_RECT, (rest, rest)))
         band = cv2.subtract(near, inner)  # inner lies within near: 1 in near but not inner
         vals = self.contrast[band.view(bool)]
         if vals.size < 50:
