@@ -939,16 +939,26 @@ def _parts_around(
 # --- instances -----------------------------------------------------------------------
 
 
+#: Up to this many objects, every pair is a candidate of the same color (a k-d tree
+#: costs more to build than the pairs to test).
+_ALL_PAIRS = 200
+
+
 def _group_colors(values: list[tuple[float, ...]]) -> list[int]:
     """Color instance of each value: connected components of `same_color`.
 
-    Candidate pairs come from a k-d tree, so memory stays linear for 1,000
-    objects; each candidate is then confirmed with exactly the public test.
+    Candidate pairs are all pairs of a few objects, or else come from a k-d
+    tree, so memory stays linear for 1,000 objects; each candidate is then
+    confirmed with exactly the public test (so both give the same pairs: the
+    tree's margin is far wider than its rounding).
     """
-    from scipy.spatial import cKDTree
-
     arr = np.array(values, dtype=float)
-    pairs = cKDTree(arr).query_pairs(COLOR_TOLERANCE * (1 + 1e-9), output_type="ndarray")
+    if len(arr) <= _ALL_PAIRS:
+        pairs = np.stack(np.triu_indices(len(arr), 1), axis=1)
+    else:
+        from scipy.spatial import cKDTree
+
+        pairs = cKDTree(arr).query_pairs(COLOR_TOLERANCE * (1 + 1e-9), output_type="ndarray")
     ok = np.sqrt(((arr[pairs[:, 0]] - arr[pairs[:, 1]]) ** 2).sum(axis=1)) <= COLOR_TOLERANCE
     return _components(len(arr), pairs[ok])
 

@@ -24,6 +24,7 @@ from curiobot.scenes.descriptor import (
 from curiobot.scenes.perception import (
     _PARTIAL_HIGH,
     _PARTIAL_LOW,
+    COLOR_TOLERANCE,
     _channel_max,
     _components,
     histogram_percentile,
@@ -203,3 +204,25 @@ def test_quad_angles_are_the_loop_over_sides() -> None:
     assert _quad_angles(square) == (0.0, 0.0, 0.0)
     assert _quad_angles(None) == (90.0, 90.0, 90.0)
     assert _between(10.0, 190.0) == 0.0 and _between(0.0, 100.0) == 80.0
+
+
+def test_color_groups_of_few_objects_are_those_of_the_tree() -> None:
+    import curiobot.scenes.perception as perception
+
+    rng = np.random.default_rng(10)
+    for _ in range(100):
+        n = int(rng.integers(1, 60))
+        # Clusters of colors, some pairs right at the tolerance.
+        centers = rng.uniform(-60, 60, (max(1, n // 4), 3))
+        values = centers[rng.integers(0, len(centers), n)] + rng.normal(0, 5, (n, 3))
+        values[0] = values[-1] + (COLOR_TOLERANCE, 0.0, 0.0)
+        rows = [tuple(v) for v in values.tolist()]
+        few = perception._group_colors(rows)
+        saved = perception._ALL_PAIRS
+        perception._ALL_PAIRS = 0  # the k-d tree's candidates
+        try:
+            assert perception._group_colors(rows) == few
+        finally:
+            perception._ALL_PAIRS = saved
+    lab = [(50.0, 0.0, 0.0), (80.0, 0.0, 0.0), (50.0, 9.9, 0.0), (50.0, 20.0, 0.0)]
+    assert perception._group_colors(lab) == [0, 1, 0, 2]
