@@ -425,10 +425,12 @@ class _Perceiver:
         # Specks: too small to be shapes, but counted when clearly visible. Only
         # their boxes are looked at, so that a picture of a few shapes stays cheap.
         small = np.nonzero(stats[1:, cv2.CC_STAT_AREA] < MIN_PIXELS)[0] + 1
-        for k in small[: MAX_SPECKS * 4]:
-            x, y, bw, bh = (int(v) for v in stats[k, :4])
-            box = self.contrast[y : y + bh, x : x + bw][labels[y : y + bh, x : x + bw] == k]
-            specks += int(box.max()) >= 2 * MIN_CONTRAST
+        for k in small[: MAX_SPECKS * 4].tolist():
+            x, y, bw, bh = stats[k, :4].tolist()
+            own = (labels[y : y + bh, x : x + bw] == k).view(np.uint8)
+            specks += (
+                cv2.minMaxLoc(self.contrast[y : y + bh, x : x + bw], own)[1] >= 2 * MIN_CONTRAST
+            )
         specks += max(0, len(small) - MAX_SPECKS * 4)
         for k, (x, y, bw, bh, area) in enumerate(stats.tolist()):
             if k == 0 or area < MIN_PIXELS:
@@ -581,7 +583,7 @@ class _Roi:
         if n < 8 or (_quantile(dev, 0.9) <= flat and np.count_nonzero(dev > flat) < few):
             return [(self.own, color)], False
         clusters = _color_clusters(samples, flat, strays=not self.per.dent)
-        textured = float(np.median(_nearest_deviation(samples, clusters))) > TEXTURE_LEVELS
+        textured = float(_median(_nearest_deviation(samples, clusters))) > TEXTURE_LEVELS
         if len(clusters) < 2:
             return [(self.own, color)], textured
         return self._split_by_color(core, clusters, flat, color), textured
@@ -747,7 +749,7 @@ def _color_clusters(samples: np.ndarray, flat: float, strays: bool = True) -> np
     if len(data) > _CLUSTER_SAMPLES:
         weight = len(data) / _CLUSTER_SAMPLES
         data = data[np.linspace(0, len(data) - 1, _CLUSTER_SAMPLES).astype(int)]
-    best = np.median(data, axis=0)[None]
+    best = _median(data)[None]
     criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 20, 0.5)
     least = max(MIN_PIXELS / weight, COLOR_PART_SHARE * min(len(data), 200))
     for k in range(2, MAX_COLOR_PARTS + 1):
@@ -758,12 +760,15 @@ def _color_clusters(samples: np.ndarray, flat: float, strays: bool = True) -> np
         lab = lab.ravel()
         counts = np.bincount(lab, minlength=k)
         keep: list[np.ndarray] = []
+        kept_labs: list[np.ndarray] = []  # each kept color in CIELAB, converted once
         for j in np.argsort(-counts):
             if counts[j] < least:
                 continue
-            c = np.median(data[lab == j], axis=0)
-            if all(delta_e(_lab1(c), _lab1(o)) >= DISTINCT_COLORS for o in keep):
+            c = _median(data[lab == j])
+            c_lab = _lab1(c)
+            if all(delta_e(c_lab, o) >= DISTINCT_COLORS for o in kept_labs):
                 keep.append(c)
+                kept_labs.append(c_lab)
         if len(keep) > len(best):
             best = np.array(keep)
         near = _nearest_deviation(data, centers)
@@ -773,7 +778,7 @@ def _color_clusters(samples: np.ndarray, flat: float, strays: bool = True) -> np
 
 
 def _median(samples: np.ndarray) -> np.ndarray:
-    """Per-column median of (n, 3) samples, as np.median(samples, axis=0) gives it.
+    """Per-column median of (n, 3) samples (or of n values), as np.median(samples, axis=0) gives it.
 
     By partial sort: np.median's own machinery costs more than the sort on
     the few hundred samples of one shape.
@@ -824,8 +829,18 @@ def _lab1(bgr: np.ndarray) -> np.ndarray:
 
 def _nearest_deviation(samples: np.ndarray, centers: np.ndarray) -> np.ndarray:
     """Each sample's largest-channel distance to its nearest center."""
-    d = np.abs(samples.reshape(-1, 1, 3).astype(np.float32) - centers[None].astype(np.float32))
-    return d.max(axis=2).min(axis=1)
+    # Channel by channel and center by center, on contiguous columns: the same
+    # float32 differences as broadcasting all samples against all centers, and
+    # maxima and minima over tiny axes, which numpy reduces slowly.
+    cols = np.ascontiguousarray(samples.reshape(-1, 3).astype(np.float32).T)
+    nearest = None
+    for c in centers.reshape(-1, 3).astype(np.float32):
+        d = np.abs(cols[0] - c[0])
+        np.maximum(d, np.abs(cols[1] - c[1]), out=d)
+        np.maximum(d, np.abs(cols[2] - c[2]), out=d)
+        nearest = d if nearest is None else np.minimum(nearest, d, out=nearest)
+    assert nearest is not None
+    return nearest
 
 
 def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:

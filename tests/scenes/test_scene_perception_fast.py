@@ -27,6 +27,7 @@ from curiobot.scenes.perception import (
     COLOR_TOLERANCE,
     _channel_max,
     _components,
+    _nearest_deviation,
     histogram_percentile,
 )
 
@@ -226,3 +227,19 @@ def test_color_groups_of_few_objects_are_those_of_the_tree() -> None:
             perception._ALL_PAIRS = saved
     lab = [(50.0, 0.0, 0.0), (80.0, 0.0, 0.0), (50.0, 9.9, 0.0), (50.0, 20.0, 0.0)]
     assert perception._group_colors(lab) == [0, 1, 0, 2]
+
+
+def test_nearest_deviation_is_the_broadcast_one() -> None:
+    rng = np.random.default_rng(11)
+    for n, k, dtype in [
+        (1, 1, np.uint8),
+        (50, 2, np.uint8),
+        (3000, 6, np.float32),
+        (7, 3, np.float32),
+    ]:
+        samples = (rng.random((n, 3)) * 255).astype(dtype)
+        centers = (rng.random((k, 3)) * 255).astype(np.float32)
+        d = np.abs(samples.reshape(-1, 1, 3).astype(np.float32) - centers[None])
+        want = d.max(axis=2).min(axis=1)
+        got = _nearest_deviation(samples, centers)
+        assert got.dtype == np.float32 and np.array_equal(got, want)
