@@ -571,7 +571,7 @@ class _Roi:
             d = self.contrast[self.own.astype(bool)]
             samples = self.norm[self.own.astype(bool)][d >= np.percentile(d, 75)]
         color = _median(samples)
-        dev = np.abs(samples.astype(np.float32) - color.astype(np.float32)).max(axis=1)
+        dev = _nearest_deviation(samples, color)  # each sample's largest-channel distance
         flat = max(FLAT_LEVELS, FLAT_SIGMAS * self.per.noise)
         # Flat: nearly all of the interior is within `flat` of its median, and
         # what is not is too little to be a shape of another color touching
@@ -593,9 +593,8 @@ class _Roi:
     ) -> list[tuple[np.ndarray, np.ndarray]]:
         """Color watershed: pure interior pixels seed each color, paper seeds the rest."""
         norm = self.norm.astype(np.float32)
-        d = np.abs(norm[:, :, None, :] - clusters[None, None, :, :].astype(np.float32)).max(axis=3)
-        nearest = d.argmin(axis=2)
-        pure = core & (d.min(axis=2) <= flat)
+        nearest, deviation = _nearest_center(norm, clusters)
+        pure = core & (deviation <= flat)
         markers = np.zeros(self.own.shape, np.int32)
         markers[pure] = nearest[pure] + 1
         paper = (cv2.dilate(self.own, _KERNEL, iterations=2) == 0) | (self.others > 0)
@@ -841,6 +840,30 @@ def _nearest_deviation(samples: np.ndarray, centers: np.ndarray) -> np.ndarray:
         nearest = d if nearest is None else np.minimum(nearest, d, out=nearest)
     assert nearest is not None
     return nearest
+
+
+def _nearest_center(image: np.ndarray, centers: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each pixel's nearest center (the first of equally near ones) and its
+    largest-channel distance to it, for a (h, w, 3) picture.
+
+    As argmin and min over all centers' distances, computed center by center
+    (see _nearest_deviation).
+    """
+    h, w = image.shape[:2]
+    cols = np.ascontiguousarray(image.reshape(-1, 3).astype(np.float32, copy=False).T)
+    nearest = np.zeros(h * w, np.intp)
+    best = None
+    for j, c in enumerate(centers.reshape(-1, 3).astype(np.float32)):
+        d = np.abs(cols[0] - c[0])
+        np.maximum(d, np.abs(cols[1] - c[1]), out=d)
+        np.maximum(d, np.abs(cols[2] - c[2]), out=d)
+        if best is None:
+            best = d
+            continue
+        nearest[d < best] = j  # strictly nearer: ties keep the earlier center
+        np.minimum(best, d, out=best)
+    assert best is not None
+    return nearest.reshape(h, w), best.reshape(h, w)
 
 
 def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:

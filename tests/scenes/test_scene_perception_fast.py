@@ -27,6 +27,7 @@ from curiobot.scenes.perception import (
     COLOR_TOLERANCE,
     _channel_max,
     _components,
+    _nearest_center,
     _nearest_deviation,
     histogram_percentile,
 )
@@ -243,3 +244,18 @@ def test_nearest_deviation_is_the_broadcast_one() -> None:
         want = d.max(axis=2).min(axis=1)
         got = _nearest_deviation(samples, centers)
         assert got.dtype == np.float32 and np.array_equal(got, want)
+
+
+def test_nearest_center_is_argmin_and_min_over_centers() -> None:
+    rng = np.random.default_rng(12)
+    for h, w, k in [(1, 1, 1), (9, 13, 2), (40, 50, 6)]:
+        image = (rng.random((h, w, 3)) * 255).astype(np.float32)
+        centers = (rng.random((k, 3)) * 255).astype(np.float32)
+        if k > 1:
+            centers[1] = centers[0]  # a tie: the first center wins, as argmin's
+        d = np.abs(image[:, :, None, :] - centers[None, None]).max(axis=3)
+        nearest, deviation = _nearest_center(image, centers)
+        assert np.array_equal(nearest, d.argmin(axis=2))
+        assert deviation.dtype == np.float32 and np.array_equal(deviation, d.min(axis=2))
+        if k > 1:
+            assert not (nearest == 1).any()
