@@ -8,7 +8,7 @@ import cv2
 import numpy as np
 import pytest
 
-from curiobot.scenes.background import Background
+from curiobot.scenes.background import Background, to_levels
 from curiobot.scenes.descriptor import (
     CONTACT_PIXELS,
     OUTLINE_UPSAMPLE,
@@ -259,3 +259,15 @@ def test_nearest_center_is_argmin_and_min_over_centers() -> None:
         assert deviation.dtype == np.float32 and np.array_equal(deviation, d.min(axis=2))
         if k > 1:
             assert not (nearest == 1).any()
+
+
+def test_to_levels_rounds_half_to_even_and_saturates() -> None:
+    x = np.array(
+        [[[0.5, 1.5, 2.5], [254.5, 255.5, -0.5]], [[-3.2, 300.0, 127.49999], [7.5, 1e6, -1e6]]],
+        np.float32,
+    )
+    assert np.array_equal(to_levels(x), np.clip(np.rint(x), 0, 255).astype(np.uint8))
+    assert to_levels(x).ravel().tolist() == [0, 2, 2, 254, 255, 0, 0, 255, 127, 8, 255, 0]
+    rng = np.random.default_rng(13)
+    y = (rng.random((37, 53, 3)) * 300 - 20).astype(np.float32)
+    assert np.array_equal(to_levels(y), np.clip(np.rint(y), 0, 255).astype(np.uint8))
