@@ -24,22 +24,32 @@ import sys
 import time
 from pathlib import Path
 
-#: The pictures timed: (label, objects, width, height).
-PICTURES: tuple[tuple[str, int, int, int], ...] = (
+#: The pictures timed: (label, objects, width, height) of an own render (seed 0),
+#: or (label, foreign condition, 0, 0) of a foreign picture (tests/foreign, seed 0).
+PICTURES: tuple[tuple[str, int | str, int, int], ...] = (
     ("30 objects  640x480", 30, 640, 480),
     ("60 objects 1920x1080", 60, 1920, 1080),
+    ("foreign clean", "clean", 0, 0),
+    ("foreign gradient", "gradient", 0, 0),
+    ("foreign jpeg", "jpeg", 0, 0),
 )
 
 
 def worker(repeat: int) -> None:
     """Time perception of each picture `repeat` times; print the times as JSON."""
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "foreign"))
+    import foreign_drawer
+
     from curiobot.scenes.generator import scene_for_seed
     from curiobot.scenes.perception import perceive
     from curiobot.scenes.render import render
 
     out: dict[str, object] = {"module": sys.modules["curiobot.scenes.perception"].__file__}
-    for label, m, w, h in PICTURES:
-        image = render(scene_for_seed(m, 0, width=w, height=h))
+    for label, what, w, h in PICTURES:
+        if isinstance(what, str):
+            image = foreign_drawer.draw(what, 0).image
+        else:
+            image = render(scene_for_seed(what, 0, width=w, height=h))
         perceive(image)  # warm caches and lazy imports
         wall, cpu = [], []
         for _ in range(repeat):
