@@ -320,6 +320,19 @@ def _as_bgr(image: np.ndarray) -> np.ndarray:
 
 
 _KERNEL = np.ones((3, 3), dtype=np.uint8)
+_ROW3 = np.ones((1, 3), dtype=np.uint8)
+
+
+def _channel_max(image: np.ndarray) -> np.ndarray:
+    """Each pixel's largest channel of a 3-channel picture (uint8 or float32), as max(axis=2).
+
+    A 3-wide row dilation of the interleaved channels, read at each pixel's
+    middle channel: a quarter of the time of cv2.split and two maxima on a
+    large picture, and numpy's max(axis=2) is 30 times slower.
+    """
+    h, w = image.shape[:2]
+    wide = cv2.dilate(np.ascontiguousarray(image).reshape(h, 3 * w), _ROW3)
+    return np.ascontiguousarray(wide[:, 1::3])
 
 
 @dataclass(frozen=True, slots=True)
@@ -400,11 +413,15 @@ class _Perceiver:
         else:
             self.field = bg.field(self.h, self.w)
             diff = cv2.absdiff(src, self.field)
-        ch = cv2.split(diff)
-        self.contrast = cv2.max(cv2.max(ch[0], ch[1]), ch[2])  # numpy's max(axis=2) is 8x slower
+        self.contrast = _channel_max(diff)
         seed_level = max(SEED_LEVELS, SEED_SIGMAS * noise)
         _, mask = cv2.threshold(self.contrast, seed_level, 1, cv2.THRESH_BINARY)
-        n, labels, stats, _ = cv2.connectedComponentsWithStats(mask, connectivity=8)
+        # BBDT gives the same labels and stats as the default algorithm (both
+        # scan 2 x 2 blocks in the same order), and computes the stats in a
+        # third of the time.
+        _, labels, stats, _ = cv2.connectedComponentsWithStatsWithAlgorithm(
+            mask, 8, cv2.CV_32S, cv2.CCL_BBDT
+        )
         self.labels = labels
         # Components large enough to be shapes (what a shape can touch).
         self.shapes = stats[:, cv2.CC_STAT_AREA] >= MIN_PIXELS
@@ -420,28 +437,29 @@ class _Perceiver:
         # Specks: too small to be shapes, but counted when clearly visible. Only
         # their boxes are looked at, so that a picture of a few shapes stays cheap.
         small = np.nonzero(stats[1:, cv2.CC_STAT_AREA] < MIN_PIXELS)[0] + 1
-        for k in small[: MAX_SPECKS * 4]:
-            x, y, bw, bh = (int(v) for v in stats[k, :4])
-            box = self.contrast[y : y + bh, x : x + bw][labels[y : y + bh, x : x + bw] == k]
-            specks += int(box.max()) >= 2 * MIN_CONTRAST
+        for k in small[: MAX_SPECKS * 4].tolist():
+            x, y, bw, bh = stats[k, :4].tolist()
+            own = (labels[y : y + bh, x : x + bw] == k).view(np.uint8)
+            specks += (
+                cv2.minMaxLoc(self.contrast[y : y + bh, x : x + bw], own)[1] >= 2 * MIN_CONTRAST
+            )
         specks += max(0, len(small) - MAX_SPECKS * 4)
-        for k in range(1, n):
-            area = int(stats[k, cv2.CC_STAT_AREA])
-            if area < MIN_PIXELS:
+        for k, (x, y, bw, bh, area) in enumerate(stats.tolist()):
+            if k == 0 or area < MIN_PIXELS:
                 continue
-            x, y, bw, bh = (int(v) for v in stats[k, :4])
-            own = labels[y : y + bh, x : x + bw] == k
-            values = self.contrast[y : y + bh, x : x + bw][own]
-            if int(values.max()) < MIN_CONTRAST:
+            # The component's box with 3 px of paper around it (its ROI).
+            x0, y0 = max(x - 3, 0), max(y - 3, 0)
+            x1, y1 = min(x + bw + 3, self.w), min(y + bh + 3, self.h)
+            lab = labels[y0:y1, x0:x1]
+            own = lab == k
+            if cv2.minMaxLoc(self.contrast[y0:y1, x0:x1], own.view(np.uint8))[1] < MIN_CONTRAST:
                 continue
             if ringing and near_strong is not None:
+                values = self.contrast[y0:y1, x0:x1][own]
                 middle = float(np.partition(values, len(values) // 2)[len(values) // 2])
-                if (
-                    middle <= RINGING_MARGIN * ringing
-                    and near_strong[y : y + bh, x : x + bw][own].any()
-                ):
+                if middle <= RINGING_MARGIN * ringing and near_strong[y0:y1, x0:x1][own].any():
                     continue  # as faint as the ringing beside a strong edge: ringing
-            got, tex = self._component(k, stats[k])
+            got, tex = self._component(_Roi(self, x0, y0, x1, y1, lab, own))
             objects += got
             fg += area
             textured += area * tex
@@ -479,30 +497,29 @@ class _Perceiver:
         percentile of contrast RINGING_FROM..RINGING_REACH px outside strong
         pixels (STRONG_LEVELS); on a clean picture it is 0.
         """
-        strong = (self.contrast >= STRONG_LEVELS).astype(np.uint8)
-        if not strong.any():
+        # The contrast is whole levels (uint8): above STRONG_LEVELS - 1 is at least STRONG_LEVELS.
+        _, strong = cv2.threshold(self.contrast, STRONG_LEVELS - 1, 1, cv2.THRESH_BINARY)
+        if not cv2.countNonZero(strong):
             return 0.0, None
-        reach = cv2.getStructuringElement(cv2.MORPH_RECT, (2 * RINGING_REACH + 1,) * 2)
-        near = cv2.dilate(strong, reach)
         inner = cv2.dilate(
             strong, cv2.getStructuringElement(cv2.MORPH_RECT, (2 * RINGING_FROM + 1,) * 2)
         )
-        band = (near > 0) & (inner == 0)
-        vals = self.contrast[band]
+        # Square dilations add up: the inner one grown by the rest of the reach
+        # is the full reach, from fewer pixels per output pixel.
+        rest = 2 * (RINGING_REACH - RINGING_FROM) + 1
+        near = cv2.dilate(inner, cv2.getStructuringElement(cv2.MORPH_RECT, (rest, rest)))
+        band = cv2.subtract(near, inner)  # inner lies within near: 1 in near but not inner
+        vals = self.contrast[band.view(bool)]
         if vals.size < 50:
             return 0.0, None
-        level = float(np.percentile(vals, RINGING_PERCENTILE))
+        # From the histogram of the levels: one pass, where np.percentile sorts.
+        level = histogram_percentile(np.bincount(vals, minlength=256), RINGING_PERCENTILE)
         return (level if level >= SEED_LEVELS else 0.0), near
 
     # -- one component -------------------------------------------------------------
 
-    def _component(self, k: int, stat: np.ndarray) -> tuple[list[_Pending], bool]:
-        """The objects of component k, and whether its interior is textured."""
-        x0 = max(int(stat[cv2.CC_STAT_LEFT]) - 3, 0)
-        y0 = max(int(stat[cv2.CC_STAT_TOP]) - 3, 0)
-        x1 = min(int(stat[cv2.CC_STAT_LEFT] + stat[cv2.CC_STAT_WIDTH]) + 3, self.w)
-        y1 = min(int(stat[cv2.CC_STAT_TOP] + stat[cv2.CC_STAT_HEIGHT]) + 3, self.h)
-        roi = _Roi(self, k, x0, y0, x1, y1)
+    def _component(self, roi: _Roi) -> tuple[list[_Pending], bool]:
+        """The objects of one component (its ROI), and whether its interior is textured."""
         parts, textured = roi.color_parts()
         out: list[_Pending] = []
         for part_mask, color in parts:
@@ -513,13 +530,16 @@ class _Perceiver:
 class _Roi:
     """A component's box, with the arrays its objects are measured from."""
 
-    def __init__(self, per: _Perceiver, k: int, x0: int, y0: int, x1: int, y1: int) -> None:
+    def __init__(
+        self, per: _Perceiver, x0: int, y0: int, x1: int, y1: int, lab: np.ndarray, own: np.ndarray
+    ) -> None:
+        """`lab` is the picture's component labels in the box, `own` (bool) the component's."""
         self.per = per
         self.x0, self.y0 = x0, y0
-        lab = per.labels[y0:y1, x0:x1]
-        self.own = (lab == k).astype(np.uint8)
-        self.others = ((lab != k) & (lab != 0)).astype(np.uint8)
-        self.neighbours = (self.others > 0) & per.shapes[lab]
+        # Masks of 0 and 1: bool arrays viewed as bytes, no copies.
+        self.own = own.view(np.uint8)
+        self.others = np.not_equal(lab, 0).view(np.uint8) ^ self.own
+        self.neighbours = self.others.view(bool) & per.shapes[lab]
         pix = per.src[y0:y1, x0:x1]
         self.pix = pix
         if per.field is None:
@@ -527,26 +547,44 @@ class _Roi:
             self.contrast = per.contrast[y0:y1, x0:x1]
         else:
             # Colors as if lit like the paper's brightest part.
-            gain = per.ref / np.maximum(per.field[y0:y1, x0:x1].astype(np.float32), 1.0)
-            self.norm = pix.astype(np.float32) * gain
-            self.contrast = np.abs(self.norm - per.ref).max(axis=2)
+            # (The field is whole levels: its maximum with 1 is taken before
+            # the conversion to float32, the same values with one pass less.)
+            gain = per.ref / np.maximum(per.field[y0:y1, x0:x1], 1)
+            self.norm = pix * gain  # float32
+            away = np.subtract(self.norm, per.ref)
+            self.contrast = _channel_max(np.abs(away, out=away))
 
     def _interior(self, mask: np.ndarray) -> np.ndarray:
         core = cv2.erode(mask, _KERNEL, iterations=2)
-        if not core.any():
+        if not cv2.countNonZero(core):
             core = cv2.erode(mask, _KERNEL, iterations=1)
-        return core.astype(bool)
+        return core.view(bool)  # 0 and 1: valid bools
+
+    def _uniform(self, core: np.ndarray) -> np.ndarray | None:
+        """The color of the interior `core` (bool) when every pixel there has it, else None."""
+        inside = core.view(np.uint8)
+        _, any_inside, _, (x, y) = cv2.minMaxLoc(inside)  # an interior pixel, if any
+        if not any_inside:
+            return None
+        first = self.norm[y, x]
+        bound = tuple(first.tolist())
+        same = cv2.inRange(self.norm, bound, bound)
+        return first if cv2.minMaxLoc(same, inside)[0] == 255 else None
 
     def color_parts(self) -> tuple[list[tuple[np.ndarray, np.ndarray]], bool]:
         """[(mask, BGR color)] of the component's color parts, and whether it is textured."""
         core = self._interior(self.own)
+        if self.norm.dtype == np.uint8 and (first := self._uniform(core)) is not None:
+            # One color exactly (a rendered shape on flat paper): its median, no
+            # deviation, flat, which the tests below would find at more cost.
+            return [(self.own, first.astype(np.float64))], False
         if core.any():
             samples = self.norm[core]
         else:  # a sliver: its strongest pixels are the least blended with the paper
             d = self.contrast[self.own.astype(bool)]
             samples = self.norm[self.own.astype(bool)][d >= np.percentile(d, 75)]
         color = _median(samples)
-        dev = np.abs(samples.astype(np.float32) - color.astype(np.float32)).max(axis=1)
+        dev = _nearest_deviation(samples, color)  # each sample's largest-channel distance
         flat = max(FLAT_LEVELS, FLAT_SIGMAS * self.per.noise)
         # Flat: nearly all of the interior is within `flat` of its median, and
         # what is not is too little to be a shape of another color touching
@@ -558,7 +596,7 @@ class _Roi:
         if n < 8 or (_quantile(dev, 0.9) <= flat and np.count_nonzero(dev > flat) < few):
             return [(self.own, color)], False
         clusters = _color_clusters(samples, flat, strays=not self.per.dent)
-        textured = float(np.median(_nearest_deviation(samples, clusters))) > TEXTURE_LEVELS
+        textured = float(_median(_nearest_deviation(samples, clusters))) > TEXTURE_LEVELS
         if len(clusters) < 2:
             return [(self.own, color)], textured
         return self._split_by_color(core, clusters, flat, color), textured
@@ -568,9 +606,8 @@ class _Roi:
     ) -> list[tuple[np.ndarray, np.ndarray]]:
         """Color watershed: pure interior pixels seed each color, paper seeds the rest."""
         norm = self.norm.astype(np.float32)
-        d = np.abs(norm[:, :, None, :] - clusters[None, None, :, :].astype(np.float32)).max(axis=3)
-        nearest = d.argmin(axis=2)
-        pure = core & (d.min(axis=2) <= flat)
+        nearest, deviation = _nearest_center(norm, clusters)
+        pure = core & (deviation <= flat)
         markers = np.zeros(self.own.shape, np.int32)
         markers[pure] = nearest[pure] + 1
         paper = (cv2.dilate(self.own, _KERNEL, iterations=2) == 0) | (self.others > 0)
@@ -600,19 +637,26 @@ class _Roi:
         depth = float(np.abs(color.astype(np.float32) - per.ref).max())
         if depth < MIN_CONTRAST:
             return []
-        blocked = self.others.copy()
-        for r in rivals:
-            blocked |= r
-        region = cv2.dilate(part, _KERNEL) & (1 - blocked)
+        blocked = self.others
+        if rivals:
+            blocked = blocked.copy()
+            for r in rivals:
+                blocked |= r
+        # All masks are 0 and 1: the saturated difference is "in one, not the other".
+        region = cv2.subtract(cv2.dilate(part, _KERNEL), blocked)
         # Where this part touches another shape: a rival color part, or another
         # shape's component a pixel or two away (not a speck of noise or ringing).
-        touching = sum(rivals, self.neighbours.astype(np.uint8))
+        touching = sum(rivals, self.neighbours.view(np.uint8))
         contact = _near(touching) if touching.any() else None
-        alpha = np.clip(self.contrast.astype(np.float32) / depth, 0.0, 1.0) * region
+        # The coverage: contrast / depth, at most 1, within the region (the
+        # contrast is never negative, so only the upper clip acts).
+        alpha = np.divide(self.contrast, np.float32(depth), dtype=np.float32)
+        np.minimum(alpha, np.float32(1.0), out=alpha)
+        np.multiply(alpha, region, out=alpha)
         half = cv2.compare(alpha, 0.5, cv2.CMP_GE)
         n, lab = cv2.connectedComponents(half, connectivity=8)
         if n <= 2:  # one piece (or none): no sizes needed
-            return self._measure_piece(alpha, color, depth, contact)
+            return self._measure_piece(alpha, color, depth, contact, half=half)
         sizes = np.bincount(lab.ravel(), minlength=n)
         big = [j for j in range(1, n) if sizes[j] >= MIN_PIXELS // 2]
         if len(big) <= 1:
@@ -637,12 +681,16 @@ class _Roi:
         neck: bool = True,
         valley: bool = True,
         sever: bool = True,
+        half: np.ndarray | None = None,
     ) -> list[_Pending]:
-        """The objects of one piece; `neck`, `valley`, `sever`: the splits still allowed."""
+        """The objects of one piece's coverage `alpha` (`half`: alpha >= 1/2, if known).
+
+        `neck`, `valley` and `sever` say which splits are still allowed.
+        """
         m = cv2.moments(alpha)
         if m["m00"] <= 0:
             return []
-        outline = trace(_unalias(alpha), MIN_PIXELS if sever else math.inf)
+        outline = trace(_unalias(alpha, half), MIN_PIXELS if sever else math.inf)
         if outline is not None and outline.others:
             parts = _outline_split(outline)
             return self._measure_parts(alpha, parts, color, depth, contact, neck, valley, False)
@@ -749,7 +797,7 @@ def _with(contact: np.ndarray | None, neighbour: np.ndarray) -> np.ndarray | Non
     return near if contact is None else contact | near
 
 
-def _unalias(alpha: np.ndarray) -> np.ndarray:
+def _unalias(alpha: np.ndarray, half: np.ndarray | None = None) -> np.ndarray:
     """The coverage to trace: an aliased (hard-edged) one smoothed by half a pixel.
 
     A shape drawn without anti-aliasing has a staircase outline, whose steps
@@ -759,13 +807,19 @@ def _unalias(alpha: np.ndarray) -> np.ndarray:
     UNALIAS_SIGMA px), which puts the half-coverage line where the staircase's
     average lies. Anti-aliased outlines are traced as they are.
     """
-    half = cv2.compare(alpha, 0.5, cv2.CMP_GE)
+    if half is None:
+        half = cv2.compare(alpha, 0.5, cv2.CMP_GE)
     ring = cv2.countNonZero(half) - cv2.countNonZero(cv2.erode(half, _KERNEL))
-    partial = int(np.count_nonzero((alpha > 0.15) & (alpha < 0.85)))
+    # 0.15 < alpha < 0.85 in float32, as inRange's inclusive bounds.
+    partial = cv2.countNonZero(cv2.inRange(alpha, _PARTIAL_LOW, _PARTIAL_HIGH))
     if ring <= 0 or partial >= ALIASED_SHARE * ring:
         return alpha
     return cv2.GaussianBlur(alpha, (0, 0), UNALIAS_SIGMA)
 
+
+#: The float32 values just inside (0.15, 0.85): partly covered pixels (see _unalias).
+_PARTIAL_LOW = float(np.nextafter(np.float32(0.15), np.float32(1.0)))
+_PARTIAL_HIGH = float(np.nextafter(np.float32(0.85), np.float32(0.0)))
 
 #: Colors are clustered on at most this many of a blob's interior samples.
 _CLUSTER_SAMPLES = 3000
@@ -785,7 +839,7 @@ def _color_clusters(samples: np.ndarray, flat: float, strays: bool = True) -> np
     if len(data) > _CLUSTER_SAMPLES:
         weight = len(data) / _CLUSTER_SAMPLES
         data = data[np.linspace(0, len(data) - 1, _CLUSTER_SAMPLES).astype(int)]
-    best = np.median(data, axis=0)[None]
+    best = _median(data)[None]
     criteria = (cv2.TERM_CRITERIA_EPS + cv2.TERM_CRITERIA_MAX_ITER, 20, 0.5)
     least = max(MIN_PIXELS / weight, COLOR_PART_SHARE * min(len(data), 200))
     for k in range(2, MAX_COLOR_PARTS + 1):
@@ -796,12 +850,15 @@ def _color_clusters(samples: np.ndarray, flat: float, strays: bool = True) -> np
         lab = lab.ravel()
         counts = np.bincount(lab, minlength=k)
         keep: list[np.ndarray] = []
+        kept_labs: list[np.ndarray] = []  # each kept color in CIELAB, converted once
         for j in np.argsort(-counts):
             if counts[j] < least:
                 continue
-            c = np.median(data[lab == j], axis=0)
-            if all(delta_e(_lab1(c), _lab1(o)) >= DISTINCT_COLORS for o in keep):
+            c = _median(data[lab == j])
+            c_lab = _lab1(c)
+            if all(delta_e(c_lab, o) >= DISTINCT_COLORS for o in kept_labs):
                 keep.append(c)
+                kept_labs.append(c_lab)
         if len(keep) > len(best):
             best = np.array(keep)
         near = _nearest_deviation(data, centers)
@@ -811,7 +868,7 @@ def _color_clusters(samples: np.ndarray, flat: float, strays: bool = True) -> np
 
 
 def _median(samples: np.ndarray) -> np.ndarray:
-    """Per-column median of (n, 3) samples, as np.median(samples, axis=0) gives it.
+    """Per-column median of (n, 3) samples (or of n values), as np.median(samples, axis=0) gives it.
 
     By partial sort: np.median's own machinery costs more than the sort on
     the few hundred samples of one shape.
@@ -828,6 +885,28 @@ def _median(samples: np.ndarray) -> np.ndarray:
     return (part[k - 1] + part[k]) / 2
 
 
+def histogram_percentile(counts: np.ndarray, q: float) -> float:
+    """np.percentile(values, q) (its default, linear method) of the values 0, 1, 2, ...
+    that occur counts[0], counts[1], ... times (counts whole numbers, at least one).
+
+    The same arithmetic as numpy's: the two order statistics around the index
+    q / 100 * (n - 1), interpolated as numpy's _lerp does, so the value is the
+    same to the last bit.
+    """
+    cum = np.cumsum(counts, dtype=np.float64)
+    n = int(cum[-1])
+    virtual = (n - 1) * (q / 100)
+    if virtual >= n - 1:
+        return float(np.searchsorted(cum, n - 1, side="right"))
+    below = math.floor(virtual)
+    a, b = (int(v) for v in np.searchsorted(cum, [below, below + 1], side="right"))
+    gamma = virtual - below
+    diff = b - a
+    if gamma >= 0.5:
+        return b - diff * (1 - gamma)
+    return a + diff * gamma
+
+
 def _quantile(values: np.ndarray, q: float) -> float:
     """A quantile by partial sort (np.percentile sorts everything)."""
     k = min(len(values) - 1, int(q * len(values)))
@@ -840,8 +919,42 @@ def _lab1(bgr: np.ndarray) -> np.ndarray:
 
 def _nearest_deviation(samples: np.ndarray, centers: np.ndarray) -> np.ndarray:
     """Each sample's largest-channel distance to its nearest center."""
-    d = np.abs(samples.reshape(-1, 1, 3).astype(np.float32) - centers[None].astype(np.float32))
-    return d.max(axis=2).min(axis=1)
+    # Channel by channel and center by center, on contiguous columns: the same
+    # float32 differences as broadcasting all samples against all centers, and
+    # maxima and minima over tiny axes, which numpy reduces slowly.
+    cols = np.ascontiguousarray(samples.reshape(-1, 3).astype(np.float32).T)
+    nearest = None
+    for c in centers.reshape(-1, 3).astype(np.float32):
+        d = np.abs(cols[0] - c[0])
+        np.maximum(d, np.abs(cols[1] - c[1]), out=d)
+        np.maximum(d, np.abs(cols[2] - c[2]), out=d)
+        nearest = d if nearest is None else np.minimum(nearest, d, out=nearest)
+    assert nearest is not None
+    return nearest
+
+
+def _nearest_center(image: np.ndarray, centers: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Each pixel's nearest center (the first of equally near ones) and its
+    largest-channel distance to it, for a (h, w, 3) picture.
+
+    As argmin and min over all centers' distances, computed center by center
+    (see _nearest_deviation).
+    """
+    h, w = image.shape[:2]
+    cols = np.ascontiguousarray(image.reshape(-1, 3).astype(np.float32, copy=False).T)
+    nearest = np.zeros(h * w, np.intp)
+    best = None
+    for j, c in enumerate(centers.reshape(-1, 3).astype(np.float32)):
+        d = np.abs(cols[0] - c[0])
+        np.maximum(d, np.abs(cols[1] - c[1]), out=d)
+        np.maximum(d, np.abs(cols[2] - c[2]), out=d)
+        if best is None:
+            best = d
+            continue
+        nearest[d < best] = j  # strictly nearer: ties keep the earlier center
+        np.minimum(best, d, out=best)
+    assert best is not None
+    return nearest.reshape(h, w), best.reshape(h, w)
 
 
 def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
@@ -855,10 +968,15 @@ def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
     mask = np.ascontiguousarray(outline.mask[1::2, 1::2])
     dist = cv2.distanceTransform(mask, cv2.DIST_L2, 5)
     peak = cv2.dilate(dist, np.ones((5, 5), np.uint8))
-    cand = np.argwhere((dist >= peak) & (dist >= 2.0 * f))
-    if len(cand) < 2:
+    # Local maxima at least 2 px high, in row-major order (as np.argwhere lists them).
+    maxima = cv2.bitwise_and(
+        cv2.compare(dist, peak, cv2.CMP_GE), cv2.compare(dist, 2.0 * f, cv2.CMP_GE)
+    )
+    found = cv2.findNonZero(maxima)
+    if found is None or len(found) < 2:
         return [np.ones((mask.shape[0] // f, mask.shape[1] // f), np.uint8)], False
-    heights = dist[cand[:, 0], cand[:, 1]]
+    xy = found.reshape(-1, 2)
+    heights = dist[xy[:, 1], xy[:, 0]]
     order = np.argsort(-heights, kind="stable")
     kept: list[tuple[int, int, float]] = []
     seen: list[tuple[int, int, float]] = []
@@ -868,12 +986,14 @@ def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
     def labels_at(level: float) -> np.ndarray:
         key = int(level)  # whole upsampled pixels: close levels share one labelling
         if key not in levels:
-            _, levels[key] = cv2.connectedComponents((dist >= key).astype(np.uint8), connectivity=8)
+            _, levels[key] = cv2.connectedComponents(
+                cv2.compare(dist, key, cv2.CMP_GE), connectivity=8
+            )
         return levels[key]
 
-    for i in order:
-        y, x = int(cand[i, 0]), int(cand[i, 1])
-        r = float(heights[i])
+    for y, x, r in zip(
+        xy[order, 1].tolist(), xy[order, 0].tolist(), heights[order].tolist(), strict=True
+    ):
         # Within the inscribed disc of a higher maximum: the same part.
         if any((y - sy) ** 2 + (x - sx) ** 2 <= sr * sr for sy, sx, sr in seen):
             continue
@@ -953,16 +1073,26 @@ def _parts_of(labels: np.ndarray, mask: np.ndarray, f: int, ids: list[int]) -> l
 # --- instances -----------------------------------------------------------------------
 
 
+#: Up to this many objects, every pair is a candidate of the same color (a k-d tree
+#: costs more to build than the pairs to test).
+_ALL_PAIRS = 200
+
+
 def _group_colors(values: list[tuple[float, ...]]) -> list[int]:
     """Color instance of each value: connected components of `same_color`.
 
-    Candidate pairs come from a k-d tree, so memory stays linear for 1,000
-    objects; each candidate is then confirmed with exactly the public test.
+    Candidate pairs are all pairs of a few objects, or else come from a k-d
+    tree, so memory stays linear for 1,000 objects; each candidate is then
+    confirmed with exactly the public test (so both give the same pairs: the
+    tree's margin is far wider than its rounding).
     """
-    from scipy.spatial import cKDTree
-
     arr = np.array(values, dtype=float)
-    pairs = cKDTree(arr).query_pairs(COLOR_TOLERANCE * (1 + 1e-9), output_type="ndarray")
+    if len(arr) <= _ALL_PAIRS:
+        pairs = np.stack(np.triu_indices(len(arr), 1), axis=1)
+    else:
+        from scipy.spatial import cKDTree
+
+        pairs = cKDTree(arr).query_pairs(COLOR_TOLERANCE * (1 + 1e-9), output_type="ndarray")
     ok = np.sqrt(((arr[pairs[:, 0]] - arr[pairs[:, 1]]) ** 2).sum(axis=1)) <= COLOR_TOLERANCE
     return _components(len(arr), pairs[ok])
 
@@ -991,13 +1121,25 @@ def _group_shapes(descs: list[tuple[float, ...]]) -> list[int]:
 
 
 def _components(n: int, pairs: np.ndarray) -> list[int]:
-    from scipy.sparse import coo_matrix
-    from scipy.sparse.csgraph import connected_components
+    """Connected components of n nodes joined by `pairs`, numbered by first appearance.
 
-    graph = coo_matrix((np.ones(len(pairs)), (pairs[:, 0], pairs[:, 1])), shape=(n, n))
-    _, labels = connected_components(graph, directed=False)
+    A union-find in plain Python: the graph has as many nodes as the picture
+    has objects, where building a sparse matrix costs more than the search.
+    """
+    parent = list(range(n))
+
+    def root(i: int) -> int:
+        while parent[i] != i:
+            parent[i] = parent[parent[i]]  # path halving
+            i = parent[i]
+        return i
+
+    for a, b in pairs.tolist():
+        ra, rb = root(a), root(b)
+        if ra != rb:
+            parent[max(ra, rb)] = min(ra, rb)
     numbers: dict[int, int] = {}
-    return [numbers.setdefault(int(label), len(numbers)) for label in labels]
+    return [numbers.setdefault(root(i), len(numbers)) for i in range(n)]
 
 
 def same_color(lab_a: tuple[float, ...], lab_b: tuple[float, ...]) -> bool:
