@@ -126,6 +126,14 @@ def notch_features(
     if len(simple) < 4:
         return 0.0, 0.0
     idx = cv2.convexHull(simple, returnPoints=False)
+    try:
+        d = cv2.convexityDefects(simple, idx)
+    except cv2.error:  # hull indices not monotonic: polygon_defects computes them itself
+        d = None
+    else:
+        if d is None:  # convex: no defects
+            return 0.0, 0.0
+        return _notches_of_defects(simple, d, outline.hull_area, contact, dent)
     depths, areas, deepest = polygon_defects(simple, idx)
     depths, areas = depths / f, areas / (f * f)
     if contact is not None and len(depths):
@@ -137,6 +145,52 @@ def notch_features(
     hull_area = outline.hull_area
     count = notches(depths, areas, hull_area, dent)
     return float(count), float(areas.max(initial=0.0)) / hull_area
+
+
+def _notches_of_defects(
+    contour: np.ndarray,
+    defects: np.ndarray,
+    hull_area: float,
+    contact: np.ndarray | None,
+    dent: float,
+) -> tuple[float, float]:
+    """notch_features from OpenCV's convexity defects of the simplified outline.
+
+    The same arithmetic as polygon_defects and notches, in plain Python: the
+    simplified outline has a few dozen points and a few defects, where numpy's
+    per-call cost is most of the work. The shoelace sums are of integer
+    coordinates, so exact (as they are in float64), and every other step is
+    the same float operation in the same order.
+    """
+    f = OUTLINE_UPSAMPLE
+    pts = contour.reshape(-1, 2).tolist()
+    cum = [0]
+    acc = 0
+    x0, y0 = pts[0]
+    for x1, y1 in pts[1:]:
+        acc += x0 * y1 - x1 * y0
+        cum.append(acc)
+        x0, y0 = x1, y1
+    cum.append(acc + x0 * pts[0][1] - pts[0][0] * y0)  # the closing step
+    limit = max(DEFECT_RELATIVE * math.sqrt(hull_area), DEFECT_PIXELS + dent)
+    count = 0
+    largest = 0.0
+    for s, e, deepest, fixed in defects.reshape(-1, 4).tolist():
+        run = cum[e] - cum[s] if e >= s else cum[-1] - cum[s] + cum[e]
+        (xs, ys), (xe, ye) = pts[s], pts[e]
+        area = float(abs(run + (xe * ys - xs * ye))) / 2 / (f * f)
+        depth = fixed / 256.0 / f
+        largest = max(largest, area)
+        if contact is not None and depth < CONTACT_PIXELS + dent:
+            # The deepest point back in ROI pixels: (u + 1/2) / f - 1/2.
+            px, py = pts[deepest]
+            r = min(max(round((py + 0.5) / f - 0.5), 0), contact.shape[0] - 1)
+            c = min(max(round((px + 0.5) / f - 0.5), 0), contact.shape[1] - 1)
+            if contact[r, c] > 0:
+                depth = 0.0
+        sharp = depth * depth >= NOTCH_SHARPNESS * max(area, 1e-9)
+        count += depth >= limit and (depth >= DENT_PIXELS + dent or sharp)
+    return float(count), largest / hull_area
 
 
 def polygon_defects(
@@ -329,7 +383,7 @@ def _describe_one(
         size,
         perimeter,
     )
-    return tuple(round(float(v), 6) for v in values)
+    return tuple([round(float(v), 6) for v in values])
 
 
 def _deepest(outline: Outline) -> float:
@@ -401,32 +455,55 @@ def _corner_fits(hull: np.ndarray) -> tuple[list[float], np.ndarray | None]:
         fit = poly if len(poly) <= k else cv2.approxPolyN(poly, k)
         fit = fit.reshape(-1, 2)
         grown = abs(cv2.contourArea(fit)) / base - 1.0
-        # A k-gon smaller than the hull is a failed contraction (parallel sides
-        # never meet): no such k-gon. The cap: near-parallel sides that do meet
-        # can shoot a vertex far away.
-        excess.append(MAX_EXCESS if grown < -0.01 else min(MAX_EXCESS, max(0.0, grown)))
+        # A k-gon smaller than the hull, or one that leaves a hull vertex out, is
+        # a failed contraction (parallel sides never meet: OpenCV then returns a
+        # polygon through (-1, -1), whose area can by chance be the hull's): no
+        # such k-gon. The cap: near-parallel sides that do meet can shoot a
+        # vertex far away.
+        failed = grown < -0.01 or (len(fit) != len(poly) and not _encloses(fit, poly))
+        excess.append(MAX_EXCESS if failed else min(MAX_EXCESS, max(0.0, grown)))
         if k == 4 and len(fit) == 4:
             quad = fit
     return excess, quad
+
+
+def _encloses(polygon: np.ndarray, points: np.ndarray, slack: float = 0.01) -> bool:
+    """Whether a convex polygon (k, 2) holds every point, to within `slack` px."""
+    a = polygon.astype(np.float64)
+    e = np.roll(a, -1, axis=0) - a
+    p = points.reshape(-1, 2).astype(np.float64)
+    # Signed distance of each point from each edge's line, inside positive.
+    cross = e[None, :, 0] * (p[:, None, 1] - a[None, :, 1]) - e[None, :, 1] * (
+        p[:, None, 0] - a[None, :, 0]
+    )
+    length = np.maximum(np.hypot(e[:, 0], e[:, 1]), 1e-12)
+    orientation = 1.0 if cv2.contourArea(a.astype(np.float32), oriented=True) >= 0 else -1.0
+    return bool((orientation * cross / length >= -slack).all())
 
 
 def _quad_angles(quad: np.ndarray | None) -> tuple[float, float, float]:
     """(parallel_min, parallel_max, corner_skew) of a 4-gon, in degrees."""
     if quad is None or len(quad) != 4:
         return (90.0, 90.0, 90.0)
-    pts = [(float(x), float(y)) for x, y in quad]  # four points: plain floats are faster
-    ang = [
-        math.degrees(math.atan2(pts[(i + 1) % 4][1] - pts[i][1], pts[(i + 1) % 4][0] - pts[i][0]))
-        for i in range(4)
-    ]
-
-    def between(a: float, b: float) -> float:
-        d = abs(a - b) % 180.0
-        return min(d, 180.0 - d)  # lines, not directions
-
-    pa, pb = between(ang[0], ang[2]), between(ang[1], ang[3])
-    skew = max(abs(90.0 - between(ang[i], ang[(i + 1) % 4])) for i in range(4))
+    # Four points: plain floats, and no loops, are faster than numpy here.
+    (x0, y0), (x1, y1), (x2, y2), (x3, y3) = quad.astype(np.float64).tolist()
+    deg, atan2 = math.degrees, math.atan2
+    a0, a1 = deg(atan2(y1 - y0, x1 - x0)), deg(atan2(y2 - y1, x2 - x1))
+    a2, a3 = deg(atan2(y3 - y2, x3 - x2)), deg(atan2(y0 - y3, x0 - x3))
+    pa, pb = _between(a0, a2), _between(a1, a3)
+    skew = max(
+        abs(90.0 - _between(a0, a1)),
+        abs(90.0 - _between(a1, a2)),
+        abs(90.0 - _between(a2, a3)),
+        abs(90.0 - _between(a3, a0)),
+    )
     return (min(pa, pb), max(pa, pb), skew)
+
+
+def _between(a: float, b: float) -> float:
+    """The angle between two lines of directions a and b (degrees), 0..90."""
+    d = abs(a - b) % 180.0
+    return min(d, 180.0 - d)  # lines, not directions
 
 
 def _segments(
