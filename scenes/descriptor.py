@@ -87,6 +87,9 @@ HARMONICS: tuple[int, ...] = (5, 6, 8)
 
 #: The largest excess recorded (a triangle around a square adds 1).
 MAX_EXCESS = 10.0
+#: An enclosing k-gon whose excess is below this is checked to hold the hull (a
+#: failed contraction can have the hull's area); above it, no category reads it.
+ENCLOSE_CHECK = 0.25
 #: Outlines are simplified to within this many pixels before notches are counted.
 SMOOTH_PIXELS = 0.6
 #: A notch is deeper than this fraction of sqrt(hull area)...
@@ -460,25 +463,26 @@ def _corner_fits(hull: np.ndarray) -> tuple[list[float], np.ndarray | None]:
         # polygon through (-1, -1), whose area can by chance be the hull's): no
         # such k-gon. The cap: near-parallel sides that do meet can shoot a
         # vertex far away.
-        failed = grown < -0.01 or (len(fit) != len(poly) and not _encloses(fit, poly))
+        failed = grown < -0.01 or (
+            # Only where the area would pass for a close fit (the test costs).
+            grown < ENCLOSE_CHECK and len(fit) != len(poly) and not _encloses(fit, poly, base)
+        )
         excess.append(MAX_EXCESS if failed else min(MAX_EXCESS, max(0.0, grown)))
         if k == 4 and len(fit) == 4:
             quad = fit
     return excess, quad
 
 
-def _encloses(polygon: np.ndarray, points: np.ndarray, slack: float = 0.01) -> bool:
-    """Whether a convex polygon (k, 2) holds every point, to within `slack` px."""
-    a = polygon.astype(np.float64)
-    e = np.roll(a, -1, axis=0) - a
-    p = points.reshape(-1, 2).astype(np.float64)
-    # Signed distance of each point from each edge's line, inside positive.
-    cross = e[None, :, 0] * (p[:, None, 1] - a[None, :, 1]) - e[None, :, 1] * (
-        p[:, None, 0] - a[None, :, 0]
+def _encloses(polygon: np.ndarray, hull: np.ndarray, hull_area: float) -> bool:
+    """Whether a convex k-gon holds a convex hull: their intersection is the whole hull.
+
+    (OpenCV's intersection of two convex polygons: 7 us, where a numpy test of
+    every vertex against every edge costs ten times that.)
+    """
+    inter, _ = cv2.intersectConvexConvex(
+        hull.reshape(-1, 1, 2).astype(np.float32), polygon.reshape(-1, 1, 2).astype(np.float32)
     )
-    length = np.maximum(np.hypot(e[:, 0], e[:, 1]), 1e-12)
-    orientation = 1.0 if cv2.contourArea(a.astype(np.float32), oriented=True) >= 0 else -1.0
-    return bool((orientation * cross / length >= -slack).all())
+    return inter >= (1.0 - 1e-3) * hull_area
 
 
 def _quad_angles(quad: np.ndarray | None) -> tuple[float, float, float]:
