@@ -465,7 +465,7 @@ def _corner_fits(hull: np.ndarray) -> tuple[list[float], np.ndarray | None]:
         # vertex far away.
         failed = grown < -0.01 or (
             # Only where the area would pass for a close fit (the test costs).
-            grown < ENCLOSE_CHECK and len(fit) != len(poly) and not _encloses(fit, poly, base)
+            grown < ENCLOSE_CHECK and len(fit) != len(poly) and not _encloses(fit, poly)
         )
         excess.append(MAX_EXCESS if failed else min(MAX_EXCESS, max(0.0, grown)))
         if k == 4 and len(fit) == 4:
@@ -473,16 +473,20 @@ def _corner_fits(hull: np.ndarray) -> tuple[list[float], np.ndarray | None]:
     return excess, quad
 
 
-def _encloses(polygon: np.ndarray, hull: np.ndarray, hull_area: float) -> bool:
-    """Whether a convex k-gon holds a convex hull: their intersection is the whole hull.
-
-    (OpenCV's intersection of two convex polygons: 7 us, where a numpy test of
-    every vertex against every edge costs ten times that.)
-    """
-    inter, _ = cv2.intersectConvexConvex(
-        hull.reshape(-1, 1, 2).astype(np.float32), polygon.reshape(-1, 1, 2).astype(np.float32)
+def _encloses(polygon: np.ndarray, points: np.ndarray, slack: float = 0.01) -> bool:
+    """Whether a convex polygon (k, 2) holds every point, to within `slack` px."""
+    a = polygon.reshape(-1, 2).astype(np.float64)
+    b = np.concatenate((a[1:], a[:1]))
+    e = b - a
+    p = points.reshape(-1, 2).astype(np.float64)
+    # Signed distance of each point from each edge's line, inside positive.
+    cross = (
+        np.subtract.outer(p[:, 1], a[:, 1]) * e[:, 0]
+        - np.subtract.outer(p[:, 0], a[:, 0]) * e[:, 1]
     )
-    return inter >= (1.0 - 1e-3) * hull_area
+    length = np.maximum(np.hypot(e[:, 0], e[:, 1]), 1e-12)
+    orientation = 1.0 if (a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1]).sum() >= 0 else -1.0
+    return bool((orientation * cross / length >= -slack).all())
 
 
 def _quad_angles(quad: np.ndarray | None) -> tuple[float, float, float]:
