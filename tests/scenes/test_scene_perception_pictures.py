@@ -203,7 +203,6 @@ def test_very_large_pictures_are_perceived_at_a_bounded_resolution() -> None:
     assert pts == sorted((round(o.x), round(o.y)) for o in truth.objects)
 
 
-
 def test_an_upright_rectangle_has_no_enclosing_triangle() -> None:
     # A traced upright rectangle's hull (corners trimmed by anti-aliasing). Its
     # parallel sides never meet: OpenCV's contraction to three corners fails and
