@@ -207,6 +207,9 @@ def test_sigint_while_waiting_for_a_piped_reply_saves_and_exits_130(tmp_path: Pa
     chat.question()
     saved = json.loads(kb.read_text())
     chat.proc.send_signal(signal.SIGINT)
+    # The signal alone must end it: closing its input now would race the signal
+    # with an end of input (a normal end, exit 0) on a loaded machine.
+    chat.proc.wait(timeout=60)
     code, err = chat.finish()
     assert code == 130 and "Traceback" not in err
     assert any(line.startswith("Done: 2 questions asked") for line in chat.lines)
@@ -217,6 +220,7 @@ def test_sigterm_ends_like_ctrl_c(tmp_path: Path) -> None:
     chat = PipedChat(["chat"], tmp_path, chat_env(tmp_path))
     chat.question()
     chat.proc.send_signal(signal.SIGTERM)
+    chat.proc.wait(timeout=60)  # the signal alone, before the input ends (see above)
     code, err = chat.finish()
     assert code == 143 and err == ""
     assert chat.lines[-1].startswith("Done: 1 question asked")
