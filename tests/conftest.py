@@ -7,6 +7,7 @@ file, and runs through `curiobot.chat.replay` exactly as `curiobot replay` does.
 from __future__ import annotations
 
 import os
+import signal
 from collections.abc import Iterator
 from pathlib import Path
 
@@ -16,6 +17,18 @@ from hypothesis import settings
 settings.register_profile("ci", derandomize=True, deadline=None, print_blob=True)
 settings.register_profile("dev", deadline=None)
 settings.load_profile("ci" if os.environ.get("CI") else "dev")
+
+
+def pytest_configure(config: pytest.Config) -> None:
+    """Let the programs the tests start receive Ctrl-C, as they would from a terminal.
+
+    A shell without job control starts background commands with SIGINT
+    ignored (nohup and `cmd &` in a script do), and an ignored signal stays
+    ignored in every child: the tests that interrupt a chat or a batch would
+    then see it carry on. A handled signal is reset to the default in a child.
+    """
+    if signal.getsignal(signal.SIGINT) == signal.SIG_IGN:
+        signal.signal(signal.SIGINT, signal.default_int_handler)
 
 
 @pytest.fixture(autouse=True)
