@@ -275,7 +275,10 @@ def trace(alpha: np.ndarray, separate: float = math.inf) -> Outline | None:
     if len(c) < 3:
         return None
     # Back to ROI pixel units: upsampled pixel u has its center at (u + 1/2) / f - 1/2.
-    pts = (c.reshape(-1, 2).astype(np.float32) + 0.5) / f - 0.5
+    pts = c.reshape(-1, 2).astype(np.float32)
+    pts += 0.5
+    pts /= f
+    pts -= 0.5
     hull = cv2.convexHull(c, returnPoints=False)
     idx = hull.ravel()
     area = abs(cv2.contourArea(pts))
@@ -326,10 +329,11 @@ def describe_all(items: Sequence[Item]) -> list[tuple[float, ...]]:
     centers = np.array([(items[i][2], items[i][3]) for i in live], dtype=np.float64)
     rounds = _hull_roundness_all(hulls, centers)
     harmonics = _hull_harmonics_all(hulls, centers)
+    fits = _corner_fits_all(hulls)
     for n, i in enumerate(live):
         outline, m, _, _, notch = items[i]
         assert outline is not None
-        out[i] = _describe_one(outline, m, hulls[n], notch, rounds[n], harmonics[n])
+        out[i] = _describe_one(outline, m, hulls[n], notch, rounds[n], harmonics[n], fits[n])
     return out
 
 
@@ -340,6 +344,7 @@ def _describe_one(
     notch: tuple[float, float] | None,
     roundness: float,
     h: Sequence[float],
+    fits: tuple[list[float], np.ndarray | None],
 ) -> tuple[float, ...]:
     pts = outline.points
     area, hull_area = outline.area, outline.hull_area
@@ -358,7 +363,7 @@ def _describe_one(
     disc_fill = area / max(math.pi * radius * radius, 1e-9)
     # Coverage over the outer outline's area: 1 for a filled shape, less with holes.
     fill = float(m["m00"]) / max(area, 1e-9)
-    excess, quad = _corner_fits(hull)
+    excess, quad = fits
     # 1 for an ellipse of any proportions, less for anything else: the affine
     # moment invariant (mu20 mu02 - mu11^2) / m00^4 is smallest, 1 / (16 pi^2),
     # for ellipses.
@@ -448,45 +453,92 @@ def _defects(
 
 def _corner_fits(hull: np.ndarray) -> tuple[list[float], np.ndarray | None]:
     """Area excess of the enclosing k-gons (CORNER_COUNTS), and the 4-gon itself."""
-    # A light simplification first: approxPolyN is quadratic in the vertex count,
-    # and hull vertices closer than a tenth of a pixel to a chord change nothing.
-    poly = cv2.approxPolyDP(hull.reshape(-1, 1, 2), 0.1, True)
-    base = max(abs(cv2.contourArea(poly)), 1e-9)
-    excess: list[float] = []
-    quad = None
-    for k in CORNER_COUNTS:
-        fit = poly if len(poly) <= k else cv2.approxPolyN(poly, k)
-        fit = fit.reshape(-1, 2)
-        grown = abs(cv2.contourArea(fit)) / base - 1.0
-        # A k-gon smaller than the hull, or one that leaves a hull vertex out, is
-        # a failed contraction (parallel sides never meet: OpenCV then returns a
-        # polygon through (-1, -1), whose area can by chance be the hull's): no
-        # such k-gon. The cap: near-parallel sides that do meet can shoot a
-        # vertex far away.
-        failed = grown < -0.01 or (
-            # Only where the area would pass for a close fit (the test costs).
-            grown < ENCLOSE_CHECK and len(fit) != len(poly) and not _encloses(fit, poly)
-        )
-        excess.append(MAX_EXCESS if failed else min(MAX_EXCESS, max(0.0, grown)))
-        if k == 4 and len(fit) == 4:
-            quad = fit
-    return excess, quad
+    return _corner_fits_all([hull])[0]
 
 
-def _encloses(polygon: np.ndarray, points: np.ndarray, slack: float = 0.01) -> bool:
-    """Whether a convex polygon (k, 2) holds every point, to within `slack` px."""
-    a = polygon.reshape(-1, 2).astype(np.float64)
-    b = np.concatenate((a[1:], a[:1]))
+def _corner_fits_all(
+    hulls: Sequence[np.ndarray],
+) -> list[tuple[list[float], np.ndarray | None]]:
+    """Per hull, `_corner_fits`: the fits one by one, their enclosure checks in one pass."""
+    polys, fits_of, grown_of = [], [], []
+    checked: list[tuple[int, int]] = []
+    for o, hull in enumerate(hulls):
+        # A light simplification first: approxPolyN is quadratic in the vertex
+        # count, and hull vertices closer than a tenth of a pixel to a chord
+        # change nothing.
+        poly = cv2.approxPolyDP(hull.reshape(-1, 1, 2), 0.1, True)
+        base = max(abs(cv2.contourArea(poly)), 1e-9)
+        fits = [
+            (poly if len(poly) <= k else cv2.approxPolyN(poly, k)).reshape(-1, 2)
+            for k in CORNER_COUNTS
+        ]
+        grown = [abs(cv2.contourArea(fit)) / base - 1.0 for fit in fits]
+        polys.append(poly)
+        fits_of.append(fits)
+        grown_of.append(grown)
+        # Only fits whose area would pass for a close one are checked for
+        # enclosure (the test costs).
+        checked += [
+            (o, i)
+            for i, (fit, g) in enumerate(zip(fits, grown, strict=True))
+            if -0.01 <= g < ENCLOSE_CHECK and len(fit) != len(poly)
+        ]
+    held = _encloses_each([fits_of[o][i] for o, i in checked], [polys[o] for o, _ in checked])
+    left_out = {key for key, ok in zip(checked, held, strict=True) if not ok}
+    out = []
+    for o, (fits, grown) in enumerate(zip(fits_of, grown_of, strict=True)):
+        excess: list[float] = []
+        quad = None
+        for i, (fit, g) in enumerate(zip(fits, grown, strict=True)):
+            # A k-gon smaller than the hull, or one that leaves a hull vertex
+            # out, is a failed contraction (parallel sides never meet: OpenCV
+            # then returns a polygon through (-1, -1), whose area can by chance
+            # be the hull's): no such k-gon. The cap: near-parallel sides that
+            # do meet can shoot a vertex far away.
+            failed = g < -0.01 or (o, i) in left_out
+            excess.append(MAX_EXCESS if failed else min(MAX_EXCESS, max(0.0, g)))
+            if CORNER_COUNTS[i] == 4 and len(fit) == 4:
+                quad = fit
+        out.append((excess, quad))
+    return out
+
+
+def _encloses_each(
+    polygons: Sequence[np.ndarray], points: Sequence[np.ndarray], slack: float = 0.01
+) -> list[bool]:
+    """Per convex polygon (k, 2), whether it holds every one of its points, to within `slack` px.
+
+    All polygons' edges against their points in one numpy pass: a picture's
+    objects are many and small, and per-polygon calls would cost more in
+    overhead than in arithmetic.
+    """
+    if not polygons:
+        return []
+    counts = np.array([len(poly) for poly in polygons])
+    starts = np.concatenate(([0], np.cumsum(counts)[:-1]))
+    a = np.concatenate([poly.reshape(-1, 2) for poly in polygons]).astype(np.float64)
+    # Each vertex's successor within its own polygon (the last one's is the first).
+    succ = np.arange(1, len(a) + 1)
+    succ[starts + counts - 1] = starts
+    b = a[succ]
     e = b - a
-    p = points.reshape(-1, 2).astype(np.float64)
-    # Signed distance of each point from each edge's line, inside positive.
-    cross = (
-        np.subtract.outer(p[:, 1], a[:, 1]) * e[:, 0]
-        - np.subtract.outer(p[:, 0], a[:, 0]) * e[:, 1]
-    )
+    owner = np.repeat(np.arange(len(polygons)), counts)  # each edge's polygon
+    # Every (edge, point of the edge's polygon) pair, edge after edge.
+    sizes = np.array([len(pts.reshape(-1, 2)) for pts in points])
+    first = np.concatenate(([0], np.cumsum(sizes)[:-1]))
+    p = np.concatenate([pts.reshape(-1, 2) for pts in points]).astype(np.float64)
+    per_edge = sizes[owner]
+    pair_start = np.concatenate(([0], np.cumsum(per_edge)[:-1]))
+    edge = np.repeat(np.arange(len(a)), per_edge)
+    point = first[owner][edge] + np.arange(len(edge)) - pair_start[edge]
+    # Signed distance of each point from its edge's line, inside positive.
+    cross = (p[point, 1] - a[edge, 1]) * e[edge, 0] - (p[point, 0] - a[edge, 0]) * e[edge, 1]
     length = np.maximum(np.hypot(e[:, 0], e[:, 1]), 1e-12)
-    orientation = 1.0 if (a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1]).sum() >= 0 else -1.0
-    return bool((orientation * cross / length >= -slack).all())
+    shoelace = np.add.reduceat(a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1], starts)
+    orientation = np.where(shoelace >= 0, 1.0, -1.0)[owner]
+    inside = orientation[edge] * cross / length[edge] >= -slack
+    edge_ok = np.logical_and.reduceat(inside, pair_start)
+    return [bool(v) for v in np.logical_and.reduceat(edge_ok, starts)]
 
 
 def _quad_angles(quad: np.ndarray | None) -> tuple[float, float, float]:

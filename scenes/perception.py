@@ -539,7 +539,12 @@ class _Roi:
         # Masks of 0 and 1: bool arrays viewed as bytes, no copies.
         self.own = own.view(np.uint8)
         self.others = np.not_equal(lab, 0).view(np.uint8) ^ self.own
-        self.neighbours = self.others.view(bool) & per.shapes[lab]
+        # Shape-sized components in the box (most boxes hold no other).
+        self.neighbours = (
+            self.others.view(bool) & per.shapes[lab]
+            if cv2.countNonZero(self.others)
+            else self.others.view(bool)
+        )
         pix = per.src[y0:y1, x0:x1]
         self.pix = pix
         if per.field is None:

@@ -15,6 +15,7 @@ from curiobot.scenes.descriptor import (
     SMOOTH_PIXELS,
     Outline,
     _between,
+    _encloses_each,
     _quad_angles,
     notch_features,
     notches,
@@ -271,3 +272,42 @@ def test_to_levels_rounds_half_to_even_and_saturates() -> None:
     rng = np.random.default_rng(13)
     y = (rng.random((37, 53, 3)) * 300 - 20).astype(np.float32)
     assert np.array_equal(to_levels(y), np.clip(np.rint(y), 0, 255).astype(np.uint8))
+
+
+def _plain_encloses(polygon: np.ndarray, points: np.ndarray, slack: float = 0.01) -> bool:
+    """One polygon against its points, vertex by vertex and edge by edge."""
+    a = polygon.reshape(-1, 2).astype(np.float64)
+    area2 = sum(
+        a[i, 0] * a[i - len(a) + 1, 1] - a[i - len(a) + 1, 0] * a[i, 1] for i in range(len(a))
+    )
+    sign = 1.0 if area2 >= 0 else -1.0
+    for px, py in points.reshape(-1, 2).astype(np.float64):
+        for i in range(len(a)):
+            (ax, ay), (bx, by) = a[i], a[(i + 1) % len(a)]
+            ex, ey = bx - ax, by - ay
+            inside = sign * ((py - ay) * ex - (px - ax) * ey) / max(math.hypot(ex, ey), 1e-12)
+            if inside < -slack:
+                return False
+    return True
+
+
+def test_batched_enclosure_is_the_plain_test_polygon_by_polygon() -> None:
+    """Many k-gon fits against their hulls at once: the same answers as one at a time."""
+    rng = np.random.default_rng(5)
+    polygons, points, expected = [], [], []
+    for _ in range(400):
+        pts = (rng.normal(size=(int(rng.integers(3, 30)), 2)) * rng.uniform(2, 40)).astype(
+            np.float32
+        )
+        hull = cv2.convexHull(pts)
+        k = int(rng.integers(3, 9))
+        fit = hull if len(hull) <= k else cv2.approxPolyN(hull, k)
+        if rng.random() < 0.3:  # a polygon that leaves points out
+            fit = (fit.astype(np.float64) * 0.95).astype(np.float32)
+        if rng.random() < 0.2:  # the other orientation
+            fit = fit[::-1]
+        polygons.append(fit.reshape(-1, 2))
+        points.append(hull)
+        expected.append(_plain_encloses(fit, hull))
+    assert 50 < sum(expected) < 350  # both answers are exercised
+    assert _encloses_each(polygons, points) == expected
