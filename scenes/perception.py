@@ -431,19 +431,9 @@ class _Perceiver:
         # ringing's share of a strong edge's contrast: notches must be deeper.
         self.dent = RINGING_DENT * ringing / STRONG_LEVELS
         objects: list[_Pending] = []
-        specks = 0
         textured = 0.0
         fg = 0.0
-        # Specks: too small to be shapes, but counted when clearly visible. Only
-        # their boxes are looked at, so that a picture of a few shapes stays cheap.
-        small = np.nonzero(stats[1:, cv2.CC_STAT_AREA] < MIN_PIXELS)[0] + 1
-        for k in small[: MAX_SPECKS * 4].tolist():
-            x, y, bw, bh = stats[k, :4].tolist()
-            own = (labels[y : y + bh, x : x + bw] == k).view(np.uint8)
-            specks += (
-                cv2.minMaxLoc(self.contrast[y : y + bh, x : x + bw], own)[1] >= 2 * MIN_CONTRAST
-            )
-        specks += max(0, len(small) - MAX_SPECKS * 4)
+        specks, more = self._specks(stats, ringing)
         for k, (x, y, bw, bh, area) in enumerate(stats.tolist()):
             if k == 0 or area < MIN_PIXELS:
                 continue
@@ -476,7 +466,7 @@ class _Perceiver:
         if specks > MAX_SPECKS and specks > len(objects):
             raise SceneError(
                 "the picture does not look like flat shapes: it has "
-                f"{specks} specks too small to be shapes"
+                f"{'more than ' if more else ''}{specks} specks too small to be shapes"
             )
         if not objects:
             plain = "all white" if min(self.bg.reference) >= 254.5 else "all one color"
@@ -487,6 +477,37 @@ class _Perceiver:
             for t, d in zip(objects, descs, strict=True)
         ]
         return _Found(measured, [])
+
+    def _specks(self, stats: np.ndarray, ringing: float) -> tuple[int, bool]:
+        """How many clearly visible specks the picture has, and whether there are more.
+
+        Specks are components too small to be shapes, counted when clearly
+        visible (contrast 2 * MIN_CONTRAST). In a compressed picture, specks
+        within RINGING_REACH of a shape are its edges' ringing, not specks (a
+        low-quality JPEG rings in hundreds of them, up to about three times
+        the ringing level). Only their boxes are looked at, so that a picture
+        of a few shapes stays cheap; counting stops once the count decides
+        (more specks than a picture may have objects).
+        """
+        enough = MAX_SPECKS + MAX_OBJECTS
+        specks = 0
+        labels = self.labels
+        near_shapes: np.ndarray | None = None
+        for k in (np.nonzero(stats[1:, cv2.CC_STAT_AREA] < MIN_PIXELS)[0] + 1).tolist():
+            x, y, bw, bh = stats[k, :4].tolist()
+            own = (labels[y : y + bh, x : x + bw] == k).view(np.uint8)
+            if cv2.minMaxLoc(self.contrast[y : y + bh, x : x + bw], own)[1] < 2 * MIN_CONTRAST:
+                continue
+            if ringing:
+                if near_shapes is None:  # once, and only for a ringing picture's specks
+                    reach = cv2.getStructuringElement(cv2.MORPH_RECT, (2 * RINGING_REACH + 1,) * 2)
+                    near_shapes = cv2.dilate(self.shapes[labels].view(np.uint8), reach)
+                if near_shapes[y : y + bh, x : x + bw][own.view(bool)].any():
+                    continue
+            specks += 1
+            if specks > enough:
+                return enough, True
+        return specks, False
 
     def _ringing(self) -> tuple[float, np.ndarray | None]:
         """How strong the ringing beside strong edges is (levels), and where it can be.

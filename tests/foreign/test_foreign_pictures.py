@@ -49,3 +49,10 @@ def test_touching_shapes_keep_their_shapes(seed: int) -> None:
     # notches (a neighbour's corner left at a cut, a seam's bite) or where two
     # shapes of one color a fraction of a pixel apart were read as one.
     assert judge(draw("gaps", seed)) == []
+
+
+@pytest.mark.parametrize("seed", [143, 280])
+def test_jpeg_ringing_is_not_specks(seed: int) -> None:
+    # Low-quality JPEGs whose edges ring in hundreds of faint specks, once
+    # counted as "specks, not shapes" and refused.
+    assert judge(draw("jpeg", seed)) == []

@@ -188,6 +188,11 @@ def test_a_noise_field_and_specks_are_not_flat_shapes() -> None:
     specks[ys, xs] = (20, 20, 20)
     with pytest.raises(SceneError, match="specks"):
         perceive(specks)
+    # Compressed, the specks ring, and they still are specks (no shapes to ring beside).
+    ok, data = cv2.imencode(".jpg", specks, [cv2.IMWRITE_JPEG_QUALITY, 40])
+    assert ok
+    with pytest.raises(SceneError, match="more than 1100 specks"):
+        perceive(cv2.imdecode(data, cv2.IMREAD_COLOR))
 
 
 def test_very_large_pictures_are_perceived_at_a_bounded_resolution() -> None:
