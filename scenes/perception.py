@@ -379,6 +379,7 @@ class _Perceiver:
         self.ref = np.array(self.bg.reference, dtype=np.float32)
         self.smooth = self.bg.noise > SMOOTH_NOISE
         self.dent = 0.0
+        self.ringing = 0.0
 
     def run(self) -> _Found:
         bg = self.bg
@@ -429,6 +430,7 @@ class _Perceiver:
         ringing, near_strong = self._ringing()
         # JPEG's blocks move an outline by up to about a block times the
         # ringing's share of a strong edge's contrast: notches must be deeper.
+        self.ringing = ringing
         self.dent = RINGING_DENT * ringing / STRONG_LEVELS
         objects: list[_Pending] = []
         textured = 0.0
@@ -663,6 +665,10 @@ class _Roi:
         depth = float(np.abs(color.astype(np.float32) - per.ref).max())
         if depth < MIN_CONTRAST:
             return []
+        if rivals and depth <= RINGING_MARGIN * per.ringing:
+            # A part of another color's component no stronger than the ringing:
+            # the halo JPEG rings around that color's edge.
+            return []
         blocked = self.others
         if rivals:
             blocked = blocked.copy()
@@ -684,7 +690,7 @@ class _Roi:
         if n <= 2:  # one piece (or none): no sizes needed
             return self._measure_piece(alpha, color, depth, contact, half=half)
         sizes = np.bincount(lab.ravel(), minlength=n)
-        big = [j for j in range(1, n) if sizes[j] >= MIN_PIXELS // 2]
+        big = [j for j in range(1, n) if sizes[j] >= MIN_PIXELS]
         if len(big) <= 1:
             return self._measure_piece(alpha, color, depth, contact)
         out: list[_Pending] = []

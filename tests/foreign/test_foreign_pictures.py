@@ -51,8 +51,10 @@ def test_touching_shapes_keep_their_shapes(seed: int) -> None:
     assert judge(draw("gaps", seed)) == []
 
 
-@pytest.mark.parametrize("seed", [143, 280])
-def test_jpeg_ringing_is_not_specks(seed: int) -> None:
+@pytest.mark.parametrize("seed", [108, 143, 178, 280])
+def test_jpeg_ringing_is_neither_specks_nor_objects(seed: int) -> None:
     # Low-quality JPEGs whose edges ring in hundreds of faint specks, once
-    # counted as "specks, not shapes" and refused.
+    # counted as "specks, not shapes" and refused (143, 280); whose ringing
+    # halo was an object of its own (178); whose blurred tip came off its
+    # shape as an object (108).
     assert judge(draw("jpeg", seed)) == []
