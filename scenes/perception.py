@@ -427,7 +427,7 @@ class _Perceiver:
         # Components large enough to be shapes (what a shape can touch).
         self.shapes = stats[:, cv2.CC_STAT_AREA] >= MIN_PIXELS
         self.shapes[0] = False
-        ringing, near_strong = self._ringing()
+        ringing, near_strong = self._ringing(mask)
         # JPEG's blocks move an outline by up to about a block times the
         # ringing's share of a strong edge's contrast: notches must be deeper.
         self.ringing = ringing
@@ -511,14 +511,19 @@ class _Perceiver:
                 return enough, True
         return specks, False
 
-    def _ringing(self) -> tuple[float, np.ndarray | None]:
+    def _ringing(self, seeds: np.ndarray) -> tuple[float, np.ndarray | None]:
         """How strong the ringing beside strong edges is (levels), and where it can be.
 
         JPEG compression rings around strong edges, within its blocks (8 x 8
         for brightness, 16 x 16 for subsampled color),
-        with an amplitude in proportion to the edge. The level is the 95th
-        percentile of contrast RINGING_FROM..RINGING_REACH px outside strong
-        pixels (STRONG_LEVELS); on a clean picture it is 0.
+        with an amplitude in proportion to the edge. The level is the
+        RINGING_PERCENTILE of contrast RINGING_FROM..RINGING_REACH px outside
+        strong pixels (STRONG_LEVELS), leaving out the bodies of shapes there
+        (what of the `seeds` mask survives an opening of 5 x 5 px: ringing
+        is specks and thin bands, without an inside); on a clean picture it
+        is 0. Without that, a shape of medium contrast beside a strong one (a
+        slate hexagon beside a navy one on grey paper) would be taken for
+        ringing as strong as itself, and dropped.
         """
         # The contrast is whole levels (uint8): above STRONG_LEVELS - 1 is at least STRONG_LEVELS.
         _, strong = cv2.threshold(self.contrast, STRONG_LEVELS - 1, 1, cv2.THRESH_BINARY)
@@ -532,6 +537,8 @@ class _Perceiver:
         rest = 2 * (RINGING_REACH - RINGING_FROM) + 1
         near = cv2.dilate(inner, cv2.getStructuringElement(cv2.MORPH_RECT, (rest, rest)))
         band = cv2.subtract(near, inner)  # inner lies within near: 1 in near but not inner
+        body = cv2.dilate(cv2.erode(seeds, _KERNEL, iterations=2), _KERNEL, iterations=2)
+        band = cv2.subtract(band, body)
         vals = self.contrast[band.view(bool)]
         if vals.size < 50:
             return 0.0, None

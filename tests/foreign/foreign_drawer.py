@@ -361,14 +361,49 @@ def polygon_distance(a: np.ndarray, b: np.ndarray) -> float:
         t = np.clip((rel * e).sum(-1) / np.maximum((e * e).sum(-1), 1e-12), 0, 1)
         return np.sqrt(((rel - t[..., None] * e) ** 2).sum(-1)).min(axis=1)
 
-    da, db = seg_dist(a, b), seg_dist(b, a)
-    pa = a.astype(np.float32).reshape(-1, 1, 2)
-    pb = b.astype(np.float32).reshape(-1, 1, 2)
-    in_b = np.array([cv2.pointPolygonTest(pb, (float(x), float(y)), False) > 0 for x, y in a])
-    in_a = np.array([cv2.pointPolygonTest(pa, (float(x), float(y)), False) > 0 for x, y in b])
-    if in_b.any() or in_a.any():
-        return -float(max(da[in_b].max(initial=0.0), db[in_a].max(initial=0.0)))
-    return float(min(da.min(), db.min()))
+    def depth(a: np.ndarray, b: np.ndarray) -> float | None:
+        """How deep a vertex of one lies inside the other, or None if none does."""
+        da, db = seg_dist(a, b), seg_dist(b, a)
+        pa = a.astype(np.float32).reshape(-1, 1, 2)
+        pb = b.astype(np.float32).reshape(-1, 1, 2)
+        in_b = np.array([cv2.pointPolygonTest(pb, (float(x), float(y)), False) > 0 for x, y in a])
+        in_a = np.array([cv2.pointPolygonTest(pa, (float(x), float(y)), False) > 0 for x, y in b])
+        if in_b.any() or in_a.any():
+            return float(max(da[in_b].max(initial=0.0), db[in_a].max(initial=0.0)))
+        return None
+
+    inside = depth(a, b)
+    if inside is not None:
+        return -inside
+    if _edges_cross(a, b):
+        # Outlines that cross with no vertex inside the other (a triangle's
+        # edge across a rectangle): the depth is found among points along the edges.
+        return -max(depth(_densify(a), _densify(b)) or 0.0, 0.05)
+    return float(min(seg_dist(a, b).min(), seg_dist(b, a).min()))
+
+
+def _edges_cross(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether an edge of one closed polygon crosses an edge of the other."""
+    r, s = np.roll(a, -1, axis=0) - a, np.roll(b, -1, axis=0) - b
+    qp = b[None] - a[:, None]
+
+    def cross(u: np.ndarray, v: np.ndarray) -> np.ndarray:
+        return u[..., 0] * v[..., 1] - u[..., 1] * v[..., 0]
+
+    rxs = cross(r[:, None], s[None])
+    ok = np.abs(rxs) > 1e-12
+    safe = np.where(ok, rxs, 1.0)
+    t, u = cross(qp, s[None]) / safe, cross(qp, r[:, None]) / safe
+    return bool((ok & (t > 0) & (t < 1) & (u > 0) & (u < 1)).any())
+
+
+def _densify(poly: np.ndarray, step: float = 0.5) -> np.ndarray:
+    """The outline with points at most `step` px apart along every edge."""
+    out = []
+    for p, q in zip(poly, np.roll(poly, -1, axis=0), strict=True):
+        n = max(1, math.ceil(float(np.hypot(*(q - p))) / step))
+        out.append(p + (q - p) * (np.arange(n)[:, None] / n))
+    return np.concatenate(out)
 
 
 @dataclass(frozen=True, slots=True)

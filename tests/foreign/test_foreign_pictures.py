@@ -7,8 +7,9 @@ hundreds of pictures per condition, is `python tests/foreign/sweep.py`.
 
 from __future__ import annotations
 
+import numpy as np
 import pytest
-from foreign_drawer import CONDITIONS, draw
+from foreign_drawer import CONDITIONS, draw, polygon_distance
 from foreign_score import judge
 
 #: Pictures per condition in this test, and how many of them must be perfect.
@@ -58,3 +59,17 @@ def test_jpeg_ringing_is_neither_specks_nor_objects(seed: int) -> None:
     # halo was an object of its own (178); whose blurred tip came off its
     # shape as an object (108).
     assert judge(draw("jpeg", seed)) == []
+
+
+@pytest.mark.parametrize("seed", [16, 103, 152])
+def test_shapes_of_medium_contrast_beside_strong_ones_are_not_ringing(seed: int) -> None:
+    # Grey paper, where a slate shape (contrast about 90) lies within 15 px of
+    # a strong edge: it once set the ringing level itself, and was dropped.
+    assert judge(draw("paper", seed)) == []
+
+
+def test_outlines_that_cross_overlap_though_no_vertex_is_inside() -> None:
+    triangle = np.array([[0.0, 10.0], [10.0, -10.0], [20.0, 10.0]])
+    bar = np.array([[-5.0, 0.0], [25.0, 0.0], [25.0, 3.0], [-5.0, 3.0]])
+    assert polygon_distance(triangle, bar) < -3.0
+    assert polygon_distance(triangle, bar + np.array([0.0, 30.0])) == pytest.approx(20.0)
