@@ -14,7 +14,9 @@ patches of other colors. So the background is estimated from coarse blocks:
 3. A quadratic surface per channel is fitted to the remaining blocks, twice,
    each time dropping blocks that stray from it by more than 4 robust sigmas
    (at least INLIER_LEVELS / 3). A quadratic models linear falloff and
-   vignetting; what it misses (a light spot) is added back as the residual,
+   vignetting. Plain blocks that continue the background where the quadratic
+   does not fit (a spotlight's cusp, a vignette's corners) join it; what the
+   quadratic misses there (a light spot) is added back as the residual,
    smoothed over neighbouring blocks.
 4. The noise level is the median over background blocks of each block's
    spread (its samples' half-width from median to 16th or 84th percentile),
@@ -49,6 +51,10 @@ INLIER_LEVELS = 12.0
 #: and so is a picture where FLAT_SHARE of the blocks lie this close to their median.
 FLAT_LEVELS = 1.0
 FLAT_SHARE = 0.6
+#: A block this close (levels) to a background block beside it, and plain (its
+#: spread within PLAIN_SPREAD times the paper's, plus a level), is paper too.
+GROW_LEVELS = 5.0
+PLAIN_SPREAD = 2.0
 #: Gaussian factor turning a median absolute deviation into a standard deviation.
 _MAD_TO_SIGMA = 1.4826
 
@@ -146,6 +152,7 @@ def estimate(bgr: np.ndarray) -> Background:
             k = min(5, err.size - 1)
             inliers = (err <= np.partition(err, k)[k]).reshape(gh, gw)
     field = fitted.reshape(gh, gw, 3).astype(np.float32)
+    inliers = _grow_paper(med, halfwidth, inliers)
     # What the quadratic misses (a spot of light), smoothed over neighbouring background blocks.
     m = inliers.astype(np.float32)
     resid = (med - field) * m[..., None]
@@ -161,6 +168,38 @@ def estimate(bgr: np.ndarray) -> Background:
         ref = np.median(med[inliers], axis=0)
         return Background(_triple(ref), None, block, noise, float(inliers.mean()), misfit)
     return Background(_triple(reference), field, block, noise, float(inliers.mean()), misfit)
+
+
+def _grow_paper(med: np.ndarray, halfwidth: np.ndarray, inliers: np.ndarray) -> np.ndarray:
+    """The background blocks, grown by the plain blocks that continue them.
+
+    Light need not fall off as a quadratic: the cusp of a spotlight, a
+    vignette's corners. Blocks there stray from the fit and would be left out,
+    and then their paper would read as a faint object. A block is paper all
+    the same when it is plain (its spread no wider than PLAIN_SPREAD noise
+    sigmas, plus a level: no edge crosses it) and its color is within
+    GROW_LEVELS of a background block beside it; a shape's block differs from
+    the paper beside it by its contrast, 20 levels or more for a shape a
+    person sees easily. Growing repeats until no block joins.
+    """
+    spread = halfwidth.max(axis=2)
+    noise = float(np.median(spread[inliers])) if inliers.any() else 0.0
+    plain = spread <= PLAIN_SPREAD * noise + 1.0
+    grown = inliers.copy()
+    for _ in range(sum(inliers.shape)):
+        new = grown.copy()
+        for axis in (0, 1):
+            # Each block against its neighbour before and after it along the axis.
+            step = np.abs(np.diff(med, axis=axis)).max(axis=2) <= GROW_LEVELS
+            lo = [slice(None)] * 2
+            hi = [slice(None)] * 2
+            lo[axis], hi[axis] = slice(None, -1), slice(1, None)
+            new[tuple(lo)] |= plain[tuple(lo)] & grown[tuple(hi)] & step
+            new[tuple(hi)] |= plain[tuple(hi)] & grown[tuple(lo)] & step
+        if (new == grown).all():
+            break
+        grown = new
+    return grown
 
 
 def to_levels(values: np.ndarray) -> np.ndarray:

@@ -774,7 +774,8 @@ class _Roi:
             return []
         # Eroded: a shape's core has an inside, a row of full pixels along an
         # edge (some rasterisers' coverage steps) does not.
-        core = cv2.erode(cv2.compare(alpha, VALLEY_LEVEL, cv2.CMP_GE), _KERNEL)
+        full = cv2.compare(alpha, VALLEY_LEVEL, cv2.CMP_GE)
+        core = cv2.erode(full, _KERNEL)
         n, lab = cv2.connectedComponents(core, connectivity=4)
         if n <= 2:  # one core or none: one shape (the common case, without sizes)
             return []
@@ -789,7 +790,17 @@ class _Roi:
             free[on] = 0
             ys, xs = np.nonzero(on)
             seeds.append((int(ys[0]), int(xs[0])))
-        return _parts_around(free, cv2.compare(alpha, 0.5, cv2.CMP_GE), 1, seeds)
+        # Cores that the full pixels still join are one shape whose thin part
+        # (an arrow's shaft) eroded away, not shapes apart along a seam.
+        _, whole = cv2.connectedComponents(full, connectivity=4)
+        shape_of = [int(whole[y, x]) for y, x in seeds]
+        if len(set(shape_of)) < 2:
+            return []
+        parts = _parts_around(free, cv2.compare(alpha, 0.5, cv2.CMP_GE), 1, seeds)
+        merged: dict[int, np.ndarray] = {}
+        for g, part in zip(shape_of, parts, strict=True):
+            merged[g] = part if g not in merged else np.maximum(merged[g], part)
+        return list(merged.values())
 
     def _measure_parts(
         self,

@@ -73,3 +73,13 @@ def test_outlines_that_cross_overlap_though_no_vertex_is_inside() -> None:
     bar = np.array([[-5.0, 0.0], [25.0, 0.0], [25.0, 3.0], [-5.0, 3.0]])
     assert polygon_distance(triangle, bar) < -3.0
     assert polygon_distance(triangle, bar + np.array([0.0, 30.0])) == pytest.approx(20.0)
+
+
+@pytest.mark.parametrize(
+    ("condition", "seed"), [("gradient", 210), ("gradient", 350), ("gradient", 241)]
+)
+def test_uneven_light_and_thin_parts(condition: str, seed: int) -> None:
+    # A spotlight's cusp and a vignette's corner that no quadratic fits, once
+    # faint objects (210, 350); a small arrow whose thin shaft erodes away
+    # between its full pixels, once split in two along a "seam" (241).
+    assert judge(draw(condition, seed)) == []

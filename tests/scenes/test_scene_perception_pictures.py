@@ -222,3 +222,18 @@ def test_an_upright_rectangle_has_no_enclosing_triangle() -> None:
     excess, quad = _corner_fits(hull)
     assert excess[0] == MAX_EXCESS  # no triangle encloses it
     assert excess[1] < 0.01 and quad is not None  # a 4-gon does, closely
+
+
+@pytest.mark.parametrize("apex", [(130, 100), (320, 240), (600, 60), (20, 460)])
+def test_light_falling_off_from_a_point_is_paper_everywhere(apex: tuple[int, int]) -> None:
+    # A spotlight: brightness falls off linearly with the distance from its
+    # apex, a cone that no quadratic fits at its cusp; the paper there is
+    # still paper, not a faint object.
+    yy, xx = np.mgrid[0:480, 0:640].astype(np.float64)
+    r = np.hypot(xx - apex[0], yy - apex[1])
+    canvas = np.full((480, 640, 3), 245.0)
+    cv2.rectangle(canvas, (300, 200), (340, 240), (120, 40, 20), -1)
+    cv2.circle(canvas, (500, 380), 25, (30, 140, 230), -1, lineType=cv2.LINE_AA)
+    canvas *= (1 - 0.3 * r / r.max())[..., None]
+    seen = perceive(np.clip(np.rint(canvas), 0, 255).astype(np.uint8))
+    assert sorted((round(o.x), round(o.y)) for o in seen.objects) == [(320, 220), (500, 380)]
