@@ -537,14 +537,21 @@ class _Perceiver:
         rest = 2 * (RINGING_REACH - RINGING_FROM) + 1
         near = cv2.dilate(inner, cv2.getStructuringElement(cv2.MORPH_RECT, (rest, rest)))
         band = cv2.subtract(near, inner)  # inner lies within near: 1 in near but not inner
-        body = cv2.dilate(cv2.erode(seeds, _KERNEL, iterations=2), _KERNEL, iterations=2)
-        band = cv2.subtract(band, body)
+        level = self._band_level(band)
+        if level >= SEED_LEVELS:
+            # Shapes' bodies are seed pixels, above the level: leaving them out can
+            # only lower it, so only a level that counts is measured again without them.
+            body = cv2.dilate(cv2.erode(seeds, _KERNEL, iterations=2), _KERNEL, iterations=2)
+            level = self._band_level(cv2.subtract(band, body))
+        return (level if level >= SEED_LEVELS else 0.0), near
+
+    def _band_level(self, band: np.ndarray) -> float:
+        """The RINGING_PERCENTILE of the contrast in a band (0 for fewer than 50 pixels)."""
         vals = self.contrast[band.view(bool)]
         if vals.size < 50:
-            return 0.0, None
+            return 0.0
         # From the histogram of the levels: one pass, where np.percentile sorts.
-        level = histogram_percentile(np.bincount(vals, minlength=256), RINGING_PERCENTILE)
-        return (level if level >= SEED_LEVELS else 0.0), near
+        return histogram_percentile(np.bincount(vals, minlength=256), RINGING_PERCENTILE)
 
     # -- one component -------------------------------------------------------------
 
