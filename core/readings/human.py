@@ -86,6 +86,10 @@ _KIND_CODE = {(k.n_self, k.glob, k.n_local, k.order): code for code, k in enumer
 Part = tuple[int, str]  # (slot, label): slot i < n is feature i, slot n the object label
 
 
+#: The middle cell of the 3 x 3 grid of regions ("in the center of the scene").
+CENTER_CELL = 4
+
+
 def _bits(mask: np.ndarray) -> int:
     """A bool vector as a Python int bitset (bit j is object j)."""
     packed = np.packbits(np.asarray(mask, dtype=bool), bitorder="little")
@@ -143,6 +147,17 @@ class HumanIndex(ReadingIndex):
         self._cell_bits = [_bits(row) for row in lenient]
         scopes = grown_cells(self._xy, self._width, self._height, thresholds.region_scope_margin)
         self._scope_bits = [_bits(row) for row in scopes]
+        # "The bottommost object in the center": the center names no side, so
+        # an extreme or ordinal along an axis is read by some people down the
+        # whole central band along that axis (the middle column for top and
+        # bottom, the middle row for left and right). Counted there too, the
+        # target must come out the same.
+        self._band_bits = {
+            "top": self._scope_bits[1] | self._scope_bits[4] | self._scope_bits[7],
+            "left": self._scope_bits[3] | self._scope_bits[4] | self._scope_bits[5],
+        }
+        self._band_bits["bottom"] = self._band_bits["top"]
+        self._band_bits["right"] = self._band_bits["left"]
         self._all = (1 << self.m) - 1
         # Geometry does not depend on knowledge: computed once, kept across rebuilds.
         # Landmark -> the targets its items can point at, and the reverse.
@@ -459,22 +474,23 @@ class HumanIndex(ReadingIndex):
 
     def _ranks(self, sub: tuple[Part, ...], cell: int) -> dict[str, dict[int, int]]:
         """Clear ranks from each direction among the objects fitting `sub` (in the widest
-        area a reader takes for `cell` when given, counting before the target only
-        objects strictly in the cell)."""
+        area a reader takes for `cell` when given: the center's band along the
+        direction's axis for the center; counting before the target only objects
+        strictly in the cell)."""
         key = (sub, cell)
         ranks = self._order_cache.get(key)
         if ranks is None:
-            scope = self._fit(sub) if sub else self._all
-            if cell >= 0:
-                scope &= self._scope_bits[cell]
-            members = np.array([j for j in range(self.m) if scope >> j & 1], dtype=np.int64)
+            fitting = self._fit(sub) if sub else self._all
             counted = self._cell == cell if cell >= 0 else None
-            ranks = {
-                d: order_ranks(
+            ranks = {}
+            for d in ORDER_DIRECTIONS:
+                scope = fitting
+                if cell >= 0:
+                    scope &= self._band_bits[d] if cell == CENTER_CELL else self._scope_bits[cell]
+                members = np.array([j for j in range(self.m) if scope >> j & 1], dtype=np.int64)
+                ranks[d] = order_ranks(
                     self._xy, members, d, self._width, self._height, self.th, counted=counted
                 )
-                for d in ORDER_DIRECTIONS
-            }
             self._order_cache[key] = ranks
         return ranks
 

@@ -288,3 +288,27 @@ def test_describable_objects_assume_every_other_label_known() -> None:
     # With nothing known, landmarks are not definite yet, but every object can be named
     # once the others are: the grid has no pair that looks and sits alike.
     assert set(describable_objects(kb)) == set(kb.ids)
+
+
+def _center_texts(below: tuple[float, float]) -> set[str]:
+    """Question texts about the lower of two objects in the center, with another at `below`."""
+    truth = build(
+        [
+            (150, 170, "red", "circle"),  # the target, low in the center cell
+            (135, 115, "red", "circle"),
+            (*below, "red", "circle"),
+            (30, 30, "red", "circle"),
+            (270, 40, "red", "circle"),
+        ]
+    )
+    kb = _kb(truth)
+    return {q.text for q in _queries(HumanIndex(kb)) if q.target == 0}
+
+
+def test_an_extreme_in_the_center_holds_along_the_central_band() -> None:
+    # "The bottommost object in the center": some people look down the whole
+    # middle column; with an object straight below in the bottom center the
+    # phrase is not clear, with that object in a corner it is.
+    phrase = "What is the label of the bottommost object in the center of the scene?"
+    assert phrase in _center_texts((30, 270))
+    assert phrase not in _center_texts((150, 270))
