@@ -1012,12 +1012,34 @@ def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
             uncertain = True
     if len(kept) < 2:
         return [np.ones((mask.shape[0] // f, mask.shape[1] // f), np.uint8)], uncertain
-    # Each part's core: the region above its own split level around its maximum
-    # (disjoint, since each was separate from the higher ones there); the rest
-    # of the blob goes to the nearest core.
+    # Each part's core: the region around its maximum above the lowest level at
+    # which it is apart from every other kept maximum, the level of its neck
+    # (disjoint: a core holds no other kept maximum, and a lower core's region
+    # holds all of a higher one's). Grown down to the neck, the cores leave to
+    # be assigned only a band along the outline as wide as the neck's
+    # half-width, and the neck itself, where the nearest core is the right
+    # one. Cores at the split level (half of r) left a shape's corners and
+    # rim beside the neck far from its own core, and the nearest core, across
+    # the neck, took them: a neighbour's corner on a shape made it misread.
     free = np.full(mask.shape, 255, np.uint8)
-    for y, x, r in kept:
-        lab = labels_at(NECK_SPLIT * r)
+    for i, (y, x, r) in enumerate(kept):
+        rivals = [(ky, kx) for j, (ky, kx, _) in enumerate(kept) if j != i]
+
+        def apart(level: int, y: int = y, x: int = x, rivals: list = rivals) -> bool:
+            lab = labels_at(level)
+            return all(lab[ky, kx] != lab[y, x] for ky, kx in rivals)
+
+        # Apart at the split level (each kept maximum is apart from the higher
+        # ones there, and from the lower ones at theirs), and apart at every
+        # level above one where it is: a bisection finds the lowest.
+        lo, hi = 1, int(NECK_SPLIT * r)
+        while lo < hi:
+            mid = (lo + hi) // 2
+            if apart(mid):
+                hi = mid
+            else:
+                lo = mid + 1
+        lab = labels_at(hi)
         free[lab == lab[y, x]] = 0
     return _parts_around(free, mask, f, [(y, x) for y, x, _ in kept]), False
 
