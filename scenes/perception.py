@@ -132,6 +132,8 @@ CONTACT_REACH = 3
 #: VALLEY_NOISE of the shape's contrast (so that interiors stay above the level).
 VALLEY_LEVEL = 0.9
 VALLEY_NOISE = 0.025
+#: The coverage steps of the flood that assigns a valley split's rim (see _flood).
+VALLEY_STEP = 0.05
 #: Only blobs with two notches and less solid than this can be touching shapes.
 NECK_SOLIDITY = 0.97
 #: Two same-color parts of a blob are separate shapes when the neck between
@@ -740,17 +742,32 @@ class _Roi:
         if n <= 2:  # one core or none: one shape (the common case, without sizes)
             return []
         sizes = np.bincount(lab.ravel(), minlength=n)
-        big = [j for j in range(1, n) if sizes[j] >= MIN_PIXELS]
+        big = [j for j in range(1, n) if sizes[j] >= MIN_PIXELS][:255]
         if len(big) < 2:
             return []
-        free = np.full(alpha.shape, 255, np.uint8)
-        seeds = []
-        for j in big:
-            on = lab == j
-            free[on] = 0
-            ys, xs = np.nonzero(on)
-            seeds.append((int(ys[0]), int(xs[0])))
-        return _parts_around(free, cv2.compare(alpha, 0.5, cv2.CMP_GE), 1, seeds)
+        cores = np.zeros(alpha.shape, np.uint8)
+        for i, j in enumerate(big):
+            cores[lab == j] = i + 1
+        # The gap is where coverage dips: the cores are flooded down the
+        # coverage (_flood), so the cut follows the light line between them.
+        # Nearest-core assignment gave a thin part of one shape that erodes
+        # out of its core (a moon's tip, a corner) to the other's core when
+        # that was nearer, across the line.
+        half = cv2.compare(alpha, 0.5, cv2.CMP_GE)
+        levels = [*np.arange(VALLEY_LEVEL, 0.5, -VALLEY_STEP).tolist(), 0.5]
+        labels = _flood(cores, alpha, levels)
+        left = (half > 0) & (labels == 0)  # joined only diagonally: to the nearest label
+        if left.any():
+            known = labels > 0
+            _, near = cv2.distanceTransformWithLabels(
+                np.where(known, 0, 255).astype(np.uint8),
+                cv2.DIST_L2,
+                5,
+                labelType=cv2.DIST_LABEL_PIXEL,
+            )
+            # DIST_LABEL_PIXEL numbers the zero pixels from 1 in row-major order.
+            labels[left] = np.concatenate([[0], labels[known]])[near[left]]
+        return _parts_of(labels, half, 1, list(range(1, len(big) + 1)))
 
     def _measure_parts(
         self,
@@ -1072,6 +1089,30 @@ def _parts_around(
         free, cv2.DIST_L2, 5, labelType=cv2.DIST_LABEL_CCOMP
     )
     return _parts_of(nearest, mask, f, [int(nearest[y, x]) for y, x in seeds])
+
+
+def _flood(cores: np.ndarray, height: np.ndarray, levels: list[float]) -> np.ndarray:
+    """Labels (uint8) of the cores (uint8, 0 outside them) grown down through levels of height.
+
+    A watershed by levels: at each level, the labels spread a pixel at a time
+    (4-connected) over the pixels at least that high, until they reach no
+    more; so two cores meet where the height is lowest between them, and a
+    thin part of a shape (a tip, a corner) is reached along itself rather
+    than across the gap from the nearer core. Where two labels reach a pixel
+    at once the higher wins. Pixels below the last level, or never reached,
+    stay 0.
+    """
+    labels = cores.copy()
+    cross = cv2.getStructuringElement(cv2.MORPH_CROSS, (3, 3))
+    for level in levels:
+        allowed = cv2.compare(height, float(level), cv2.CMP_GE)
+        while True:
+            grown = cv2.dilate(labels, cross)
+            new = (labels == 0) & (grown > 0) & (allowed > 0)
+            if not new.any():
+                break
+            labels[new] = grown[new]
+    return labels
 
 
 def _parts_of(labels: np.ndarray, mask: np.ndarray, f: int, ids: list[int]) -> list[np.ndarray]:

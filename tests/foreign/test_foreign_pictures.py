@@ -49,3 +49,11 @@ def test_touching_shapes_keep_their_shapes(seed: int) -> None:
     # notches (a neighbour's corner left at a cut, a seam's bite) or where two
     # shapes of one color a fraction of a pixel apart were read as one.
     assert judge(draw("gaps", seed)) == []
+
+
+@pytest.mark.parametrize("seed", [261])
+def test_split_of_a_seam_keeps_each_shape_its_tip(seed: int) -> None:
+    """Two same-color shapes a pixel apart: the cut follows the light line, not the nearest core."""
+    # A moon's tip, too thin for its fully covered core, was given to the
+    # pentagon beside it (its core was nearer), which then read with a notch.
+    assert judge(draw("gaps", seed)) == []
