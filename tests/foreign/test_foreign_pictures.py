@@ -51,6 +51,14 @@ def test_touching_shapes_keep_their_shapes(seed: int) -> None:
     assert judge(draw("gaps", seed)) == []
 
 
+def test_neck_split_leaves_each_shape_its_corners() -> None:
+    """Parts split at a neck keep the corners beside it: cores reach down to the neck's level."""
+    # A parallelogram a pixel from a larger shape of its color: with cores at
+    # half the inscribed radius, that shape's corner beside the neck went to
+    # the parallelogram's nearer core, and the parallelogram read as an arrow.
+    assert judge(draw("gaps", 193)) == []
+
+
 @pytest.mark.parametrize("seed", [261])
 def test_split_of_a_seam_keeps_each_shape_its_tip(seed: int) -> None:
     """Two same-color shapes a pixel apart: the cut follows the light line, not the nearest core."""
