@@ -83,3 +83,19 @@ def test_uneven_light_and_thin_parts(condition: str, seed: int) -> None:
     # faint objects (210, 350); a small arrow whose thin shaft erodes away
     # between its full pixels, once split in two along a "seam" (241).
     assert judge(draw(condition, seed)) == []
+
+
+def test_neck_split_leaves_each_shape_its_corners() -> None:
+    """Parts split at a neck keep the corners beside it: cores reach down to the neck's level."""
+    # A parallelogram a pixel from a larger shape of its color: with cores at
+    # half the inscribed radius, that shape's corner beside the neck went to
+    # the parallelogram's nearer core, and the parallelogram read as an arrow.
+    assert judge(draw("gaps", 193)) == []
+
+
+@pytest.mark.parametrize("seed", [261])
+def test_split_of_a_seam_keeps_each_shape_its_tip(seed: int) -> None:
+    """Two same-color shapes a pixel apart: the cut follows the light line, not the nearest core."""
+    # A moon's tip, too thin for its fully covered core, was given to the
+    # pentagon beside it (its core was nearer), which then read with a notch.
+    assert judge(draw("gaps", seed)) == []
