@@ -15,13 +15,22 @@ from curiobot.nlu.interpret import Context, context_of, interpret
 from curiobot.nlu.lexicon import Lexicon, load_lexicon
 from curiobot.nlu.normalize import clean
 from curiobot.nlu.parse import OBJECT, Expect, Parse
-from curiobot.nlu.pipeline import Pipeline
+from curiobot.nlu.pipeline import Item, Pipeline
 
 #: Replies longer than this are refused unparsed: Parse(intent="none",
 #: too_long=True). No answer to "What is the color of ...?" is this long, and
 #: the cap keeps the time of one parse bounded (spaCy itself refuses 1,000,000
 #: characters). The chat refuses longer replies with the same limit.
 MAX_REPLY_CHARS = 2_000
+
+#: Analyses kept per parser, by cleaned text. The simulated human of a batch says
+#: a few hundred distinct replies ("It is a red star.") thousands of times, and a
+#: question's text recurs across the strategies of a scene; an analysis is a pure
+#: function of the cleaned text, so a kept one is the one a new analysis would give.
+#: Bounded, so that a long chat or batch keeps at most this many (a few MB).
+ANALYSIS_CACHE = 8192
+#: Question contexts kept per parser, by question text (pure, as above).
+CONTEXT_CACHE = 4096
 
 #: Words of a question that say what it asks for, beside the features' own names.
 _TYPE_WORDS: dict[str, str] = {"colour": "color", "label": OBJECT, "object": OBJECT}
@@ -40,9 +49,11 @@ class Parser:
         self._types = types
         # The first of these words in a question says what it asks for.
         self._type_word = re.compile(r"\b(" + "|".join(map(re.escape, types)) + r")\b")
-        # The chat asks the same question again after "which one?"; its
-        # analysis is kept rather than redone.
-        self._context = functools.lru_cache(maxsize=256)(self._context_uncached)
+        # The chat asks the same question again after "which one?", and a batch
+        # asks the same questions under each strategy; the analysis is kept rather
+        # than redone.
+        self._context = functools.lru_cache(maxsize=CONTEXT_CACHE)(self._context_uncached)
+        self._analysis = functools.lru_cache(maxsize=ANALYSIS_CACHE)(self._analyze_uncached)
 
     def parse(self, text: str, expect: Expect = None, question: str | None = None) -> Parse:
         """Parse a reply to a question about an object, a color or a shape.
@@ -75,21 +86,25 @@ class Parser:
             return Parse(intent="none", too_long=True)  # Unicode normalization can lengthen
         if not cleaned:
             return Parse(intent="none")
-        pipeline = self._pipeline
         return interpret(
-            pipeline.analyze(cleaned),
+            self._analysis(cleaned),
             expect,
             self.cues,
             self.lexicon,
-            pipeline.color_names,
+            self._pipeline.color_names,
             context,
         )
+
+    def _analyze_uncached(self, cleaned: str) -> tuple[Item, ...]:
+        """The pipeline's items of a cleaned text, as a tuple: the cached value is shared
+        by every parse of that text, so it must not be a list a reader could change."""
+        return tuple(self._pipeline.analyze(cleaned))
 
     def _context_uncached(self, question: str) -> Context:
         cleaned = clean(question)
         found = self._type_word.search(cleaned)
         expect = self._types[found.group(1)] if found else None
-        return context_of(self._pipeline.analyze(cleaned), expect)
+        return context_of(self._analysis(cleaned), expect)
 
 
 _LOCK = threading.Lock()
