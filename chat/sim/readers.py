@@ -80,6 +80,15 @@ class SceneGeometry:
     cells: np.ndarray
     #: (object index, relation) -> indices n with "object REL n" (the paper's relations).
     related: dict[tuple[int, str], frozenset[int]] = field(default_factory=dict)
+    #: Answers of `fitting` and `related_to`, kept for the life of this geometry: the
+    #: panel asks them again for every question and landmark choice of a conversation,
+    #: and they depend only on the (immutable) scene, so they never go stale.
+    _fitting: dict[Description, tuple[int, ...]] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
+    _related_to: dict[tuple[int, str], frozenset[int]] = field(
+        default_factory=dict, init=False, repr=False, compare=False
+    )
 
     @classmethod
     def of(cls, scene: Scene) -> SceneGeometry:
@@ -105,9 +114,25 @@ class SceneGeometry:
     def m(self) -> int:
         return len(self.ids)
 
-    def fitting(self, description: Description) -> list[int]:
-        """Indices of the objects a description fits."""
-        return [i for i in range(self.m) if description.fits(self.labels[i])]
+    def fitting(self, description: Description) -> tuple[int, ...]:
+        """Indices of the objects a description fits, in ascending order."""
+        found = self._fitting.get(description)
+        if found is None:
+            found = tuple(i for i in range(self.m) if description.fits(self.labels[i]))
+            self._fitting[description] = found
+        return found
+
+    def related_to(self, landmark: int, relation: str) -> frozenset[int]:
+        """Indices i with "i REL landmark" (the paper's relations): `related` read backwards,
+        so that a reader filters a pool by one set lookup per object."""
+        key = (landmark, relation)
+        found = self._related_to.get(key)
+        if found is None:
+            found = frozenset(
+                i for i in range(self.m) if landmark in self.related.get((i, relation), ())
+            )
+            self._related_to[key] = found
+        return found
 
     def distances(self, i: int) -> np.ndarray:
         d = np.hypot(*(self.xy - self.xy[i]).T)
@@ -159,12 +184,8 @@ def _between(geo: SceneGeometry, a: int, b: int) -> tuple[np.ndarray, np.ndarray
 
 def _base(context: Context, geo: SceneGeometry, in_region: Callable[[int, int], bool]) -> list[int]:
     """Objects that fit the head and every global item."""
-    return [
-        i
-        for i in range(geo.m)
-        if context.head.fits(geo.labels[i])
-        and all(in_region(i, g.region) for g in context.global_items)
-    ]
+    regions = [g.region for g in context.global_items]
+    return [i for i in geo.fitting(context.head) if all(in_region(i, r) for r in regions)]
 
 
 def _exact_pools(
@@ -208,7 +229,8 @@ class PaperReader:
                 if item.relation == CLOSEST:
                     closest.append(pick)
                 else:
-                    pool = [i for i in pool if self._fits(i, item, pick, geo)]
+                    fits = self._fits(item, pick, geo)
+                    pool = [i for i in pool if fits(i)]
             for (landmark,) in closest:
                 if pool:
                     d = geo.distances(landmark)
@@ -219,12 +241,25 @@ class PaperReader:
             out.update(pool)
         return tuple(sorted(out))
 
-    def _fits(self, i: int, item: LocalItem, pick: tuple[int, ...], geo: SceneGeometry) -> bool:
+    def _fits(
+        self, item: LocalItem, pick: tuple[int, ...], geo: SceneGeometry
+    ) -> Callable[[int], bool]:
+        """Whether an object is "REL pick" for one local item, as a test of its index.
+
+        The band of "between" is measured once per landmark pair, not once per
+        object; a relation is "i REL n" for each of its relations (both of a
+        diagonal's), looked up in `related_to`.
+        """
         if item.relation == BETWEEN:
             u, offset = _between(geo, *pick)
-            return 0.0 < u[i] < 1.0 and offset[i] <= self.between_band
+            band = self.between_band
+            return lambda i: bool(0.0 < u[i] < 1.0 and offset[i] <= band)
         rels = _DIAGONALS.get(item.relation, (item.relation,))
-        return all(pick[0] in geo.related.get((i, rel), ()) for rel in rels)
+        sets = [geo.related_to(pick[0], rel) for rel in rels]
+        if len(sets) == 1:
+            return sets[0].__contains__
+        both = sets[0].intersection(*sets[1:])
+        return both.__contains__
 
 
 @dataclass(frozen=True)
@@ -298,7 +333,7 @@ class GradedReader:
     order_soft: float = 0.03
 
     def resolve(self, context: Context, geo: SceneGeometry) -> tuple[int, ...]:
-        head = [i for i in range(geo.m) if context.head.fits(geo.labels[i])]
+        head = geo.fitting(context.head)
         best_of: dict[int, float] = {}
         for choice in _landmark_choices(context, geo):
             used = {n for pick in choice for n in pick}
