@@ -396,6 +396,18 @@ class _Reader:
             {(_words(word), feature) for feature, words in adjectives.items() for word in words},
             key=lambda wf: (-len(wf[0]), wf),
         )
+        # The same, by first word, each list in that order: a head's adjective at a
+        # word is looked up among those that begin with it, not among all of them.
+        self._adjectives_at: dict[str, list[tuple[tuple[str, ...], str]]] = {}
+        for words, feature in self.adjectives:
+            if words:  # an empty one would match anywhere and never end _describe
+                self._adjectives_at.setdefault(words[0], []).append((words, feature))
+        # First words of the region and relation phrases: a word that begins none of
+        # them starts no context item (None if a phrase were empty: then test them all).
+        phrases = [*self.g.regions, *(p for p, _ in self.g.relations)]
+        self._item_firsts: frozenset[str] | None = (
+            frozenset(p[0] for p in phrases) if all(phrases) else None
+        )
 
     def read(self, question: str) -> tuple[QuestionType, Context]:
         text = " ".join(question.split()).lower()
@@ -475,6 +487,8 @@ class _Reader:
         return f"{' '.join(g.opening)} {body}?", described
 
     def _item_start(self, words: Sequence[str], i: int) -> bool:
+        if self._item_firsts is not None and (i >= len(words) or words[i] not in self._item_firsts):
+            return False
         return any(_starts(words, i, p) for p in self.g.regions) or any(
             _starts(words, i, p) for p, _ in self.g.relations
         )
@@ -552,7 +566,8 @@ class _Reader:
         adjectives: list[tuple[str, str]] = []
         k = 0
         while k < len(head):
-            found = next(((w, f) for w, f in self.adjectives if _starts(head, k, w)), None)
+            at = self._adjectives_at.get(head[k], ())
+            found = next(((w, f) for w, f in at if _starts(head, k, w)), None)
             if found is None:
                 break
             adjectives.append((found[1], " ".join(found[0])))
