@@ -94,6 +94,10 @@ RINGING_REACH = 15
 #: ...and a faint blob there whose median contrast is at most this many times the
 #: ringing level is ringing.
 RINGING_MARGIN = 1.3
+#: ...or this many times it, for a component smaller than twice a speck: the
+#: blobs a low-quality JPEG rings in beside a strong edge peak at up to 3
+#: times the level, and small ones have little inside to lift their median.
+RINGING_SMALL_MARGIN = 2.0
 #: A picture ringing at the level of a strong edge would dent outlines by this
 #: many px (JPEG blocks are 8 px; half of that, the block's reach from its middle).
 RINGING_DENT = 4.0
@@ -451,7 +455,8 @@ class _Perceiver:
             if ringing and near_strong is not None:
                 values = self.contrast[y0:y1, x0:x1][own]
                 middle = float(np.partition(values, len(values) // 2)[len(values) // 2])
-                if middle <= RINGING_MARGIN * ringing and near_strong[y0:y1, x0:x1][own].any():
+                margin = RINGING_MARGIN if area >= 2 * MIN_PIXELS else RINGING_SMALL_MARGIN
+                if middle <= margin * ringing and near_strong[y0:y1, x0:x1][own].any():
                     continue  # as faint as the ringing beside a strong edge: ringing
             got, tex = self._component(_Roi(self, x0, y0, x1, y1, lab, own))
             objects += got

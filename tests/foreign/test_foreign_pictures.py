@@ -52,12 +52,13 @@ def test_touching_shapes_keep_their_shapes(seed: int) -> None:
     assert judge(draw("gaps", seed)) == []
 
 
-@pytest.mark.parametrize("seed", [108, 143, 178, 280])
+@pytest.mark.parametrize("seed", [108, 143, 178, 280, 451, 499])
 def test_jpeg_ringing_is_neither_specks_nor_objects(seed: int) -> None:
     # Low-quality JPEGs whose edges ring in hundreds of faint specks, once
     # counted as "specks, not shapes" and refused (143, 280); whose ringing
     # halo was an object of its own (178); whose blurred tip came off its
-    # shape as an object (108).
+    # shape as an object (108); whose small ringing blobs beside a strong
+    # edge were a little above the ringing margin (451, 499).
     assert judge(draw("jpeg", seed)) == []
 
 
