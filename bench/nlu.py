@@ -2,8 +2,9 @@
 
 Parse time: every reply of tests/nlu/*.tsv (with its expect, and its question
 where the table gives one) is parsed once to warm up, then `--rounds` more
-times; the figure is the median over all single-reply timings. Target:
-median <= 0.5 ms.
+times, each a first reading (the parser's kept analyses of texts, and of
+the question, are cleared before it); the figure is the median over all
+single-reply timings. Target: median <= 0.5 ms.
 
 Cold load: a fresh Python process times `import curiobot.nlu` plus
 `load_parser()` (spaCy import, blank English, lookup lemmatizer, word lists,
@@ -71,6 +72,9 @@ def parse_times(rounds: int) -> list[float]:
     clock = time.perf_counter
     for _ in range(rounds):
         for text, expect, question in cases:
+            # A first reading: the parser keeps analyses of texts it has seen,
+            # which would make every round after the first a lookup.
+            parser.clear_cache()
             start = clock()
             parser.parse(text, expect, question=question)
             times.append(clock() - start)

@@ -55,6 +55,12 @@ class Parser:
         self._context = functools.lru_cache(maxsize=CONTEXT_CACHE)(self._context_uncached)
         self._analysis = functools.lru_cache(maxsize=ANALYSIS_CACHE)(self._analyze_uncached)
 
+    def clear_cache(self) -> None:
+        """Forget the kept analyses and question contexts: the next parse of any
+        text is computed afresh (what a benchmark of a first reading measures)."""
+        self._analysis.cache_clear()
+        self._context.cache_clear()
+
     def parse(self, text: str, expect: Expect = None, question: str | None = None) -> Parse:
         """Parse a reply to a question about an object, a color or a shape.
 

@@ -138,3 +138,14 @@ def test_the_question_decides_the_slot_of_a_new_word(parser: Parser) -> None:
     # A color must be a color name: "squiggle" names a thing, never a color.
     assert parser.parse("squiggle", "color").color is None
     assert parser.parse("chartreuse", "color").color == "chartreuse"
+
+
+def test_kept_analyses_read_as_fresh_ones(parser: Parser) -> None:
+    """A reply parsed again, from the kept analysis or after forgetting it, parses the same."""
+    question = "What is the label of the object to the left of the red circle?"
+    first = parser.parse("it's a blue staar", "object", question=question)
+    kept = parser.parse("it's a blue staar", "object", question=question)
+    parser.clear_cache()
+    fresh = parser.parse("it's a blue staar", "object", question=question)
+    assert first == kept == fresh
+    assert fresh.color == "blue" and fresh.shape == "star"
