@@ -185,17 +185,21 @@ def _grow_paper(med: np.ndarray, halfwidth: np.ndarray, inliers: np.ndarray) -> 
     spread = halfwidth.max(axis=2)
     noise = float(np.median(spread[inliers])) if inliers.any() else 0.0
     plain = spread <= PLAIN_SPREAD * noise + 1.0
+    # Per axis: the blocks before and after each neighbour pair, and whether the
+    # pair's colors are close (they do not change while growing).
+    pairs = []
+    for lo, hi, axis in (
+        ((slice(None, -1), slice(None)), (slice(1, None), slice(None)), 0),
+        ((slice(None), slice(None, -1)), (slice(None), slice(1, None)), 1),
+    ):
+        step = np.abs(np.diff(med, axis=axis)).max(axis=2) <= GROW_LEVELS
+        pairs.append((lo, hi, plain[lo] & step, plain[hi] & step))
     grown = inliers.copy()
     for _ in range(sum(inliers.shape)):
         new = grown.copy()
-        for axis in (0, 1):
-            # Each block against its neighbour before and after it along the axis.
-            step = np.abs(np.diff(med, axis=axis)).max(axis=2) <= GROW_LEVELS
-            lo = [slice(None)] * 2
-            hi = [slice(None)] * 2
-            lo[axis], hi[axis] = slice(None, -1), slice(1, None)
-            new[tuple(lo)] |= plain[tuple(lo)] & grown[tuple(hi)] & step
-            new[tuple(hi)] |= plain[tuple(hi)] & grown[tuple(lo)] & step
+        for lo, hi, joins_lo, joins_hi in pairs:
+            new[lo] |= joins_lo & grown[hi]
+            new[hi] |= joins_hi & grown[lo]
         if (new == grown).all():
             break
         grown = new

@@ -256,10 +256,7 @@ class PaperReader:
             return lambda i: bool(0.0 < u[i] < 1.0 and offset[i] <= band)
         rels = _DIAGONALS.get(item.relation, (item.relation,))
         sets = [geo.related_to(pick[0], rel) for rel in rels]
-        if len(sets) == 1:
-            return sets[0].__contains__
-        both = sets[0].intersection(*sets[1:])
-        return both.__contains__
+        return frozenset.intersection(*sets).__contains__
 
 
 @dataclass(frozen=True)
