@@ -239,7 +239,7 @@ def notches(depths: np.ndarray, areas: np.ndarray, hull_area: float, dent: float
 class Outline:
     """The traced outline of one object, in its ROI's pixel units."""
 
-    points: np.ndarray  # (n, 2) float32, in outline order
+    points: np.ndarray  # (n, 2) float32, in outline order (the ends of straight pixel runs)
     contour: np.ndarray  # the same outline in traced (upsampled) pixels, int32 (n, 1, 2)
     hull_idx: np.ndarray  # indices of the convex hull's vertices into points
     mask: np.ndarray  # the upsampled coverage >= 1/2, uint8 (for splitting)
@@ -260,7 +260,10 @@ def trace(alpha: np.ndarray, separate: float = math.inf) -> Outline | None:
     f = OUTLINE_UPSAMPLE
     up = cv2.resize(alpha, None, fx=f, fy=f, interpolation=cv2.INTER_LINEAR)
     mask = cv2.compare(up, 0.5, cv2.CMP_GE)  # 255 where covered at least half
-    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_NONE)
+    # Runs of boundary pixels along a row, column or diagonal kept by their ends
+    # only: the same polygon (its areas, moments, hull and defects are the
+    # same), in about half the points.
+    contours, _ = cv2.findContours(mask, cv2.RETR_EXTERNAL, cv2.CHAIN_APPROX_SIMPLE)
     if not contours:
         return None
     if len(contours) == 1:
@@ -274,11 +277,11 @@ def trace(alpha: np.ndarray, separate: float = math.inf) -> Outline | None:
         )
     if len(c) < 3:
         return None
-    # Back to ROI pixel units: upsampled pixel u has its center at (u + 1/2) / f - 1/2.
+    # Back to ROI pixel units: upsampled pixel u has its center at (u + 1/2) / f - 1/2,
+    # that is u / f - (f - 1) / (2 f): for f = 4, exact in float32 as that is.
     pts = c.reshape(-1, 2).astype(np.float32)
-    pts += 0.5
-    pts /= f
-    pts -= 0.5
+    pts *= 1.0 / f
+    pts -= (f - 1) / (2 * f)
     hull = cv2.convexHull(c, returnPoints=False)
     idx = hull.ravel()
     area = abs(cv2.contourArea(pts))

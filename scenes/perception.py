@@ -458,7 +458,7 @@ class _Perceiver:
                 margin = RINGING_MARGIN if area >= 2 * MIN_PIXELS else RINGING_SMALL_MARGIN
                 if middle <= margin * ringing and near_strong[y0:y1, x0:x1][own].any():
                     continue  # as faint as the ringing beside a strong edge: ringing
-            got, tex = self._component(_Roi(self, x0, y0, x1, y1, lab, own))
+            got, tex = self._component(_Roi(self, x0, y0, x1, y1, lab, own, area))
             objects += got
             fg += area
             textured += area * tex
@@ -554,11 +554,13 @@ class _Perceiver:
 
     def _band_level(self, band: np.ndarray) -> float:
         """The RINGING_PERCENTILE of the contrast in a band (0 for fewer than 50 pixels)."""
-        vals = self.contrast[band.view(bool)]
-        if vals.size < 50:
+        # From the histogram of the levels under the band, in one pass over the
+        # picture: no copy of the band's values, and no sort as in np.percentile.
+        # (float32 counts are exact up to 2^24, past the picture size limit.)
+        counts = cv2.calcHist([self.contrast], [0], band, [256], [0, 256]).ravel()
+        if counts.sum() < 50:
             return 0.0
-        # From the histogram of the levels: one pass, where np.percentile sorts.
-        return histogram_percentile(np.bincount(vals, minlength=256), RINGING_PERCENTILE)
+        return histogram_percentile(counts, RINGING_PERCENTILE)
 
     # -- one component -------------------------------------------------------------
 
@@ -575,20 +577,31 @@ class _Roi:
     """A component's box, with the arrays its objects are measured from."""
 
     def __init__(
-        self, per: _Perceiver, x0: int, y0: int, x1: int, y1: int, lab: np.ndarray, own: np.ndarray
+        self,
+        per: _Perceiver,
+        x0: int,
+        y0: int,
+        x1: int,
+        y1: int,
+        lab: np.ndarray,
+        own: np.ndarray,
+        area: int,
     ) -> None:
-        """`lab` is the picture's component labels in the box, `own` (bool) the component's."""
+        """`lab` is the picture's component labels in the box, `own` (bool) the
+        component's, `area` its pixel count."""
         self.per = per
         self.x0, self.y0 = x0, y0
         # Masks of 0 and 1: bool arrays viewed as bytes, no copies.
         self.own = own.view(np.uint8)
-        self.others = np.not_equal(lab, 0).view(np.uint8) ^ self.own
-        # Shape-sized components in the box (most boxes hold no other).
-        self.neighbours = (
-            self.others.view(bool) & per.shapes[lab]
-            if cv2.countNonZero(self.others)
-            else self.others.view(bool)
-        )
+        # Most boxes hold no other component: then no masks of others to build or apply.
+        self.alone = cv2.countNonZero(lab) == area
+        if self.alone:
+            self.others = np.zeros_like(self.own)
+            self.neighbours = self.others.view(bool)
+        else:
+            self.others = np.not_equal(lab, 0).view(np.uint8) ^ self.own
+            # Shape-sized components in the box.
+            self.neighbours = self.others.view(bool) & per.shapes[lab]
         pix = per.src[y0:y1, x0:x1]
         self.pix = pix
         if per.field is None:
@@ -690,17 +703,20 @@ class _Roi:
             # A part of another color's component no stronger than the ringing:
             # the halo JPEG rings around that color's edge.
             return []
-        blocked = self.others
-        if rivals:
-            blocked = blocked.copy()
-            for r in rivals:
-                blocked |= r
-        # All masks are 0 and 1: the saturated difference is "in one, not the other".
-        region = cv2.subtract(cv2.dilate(part, _KERNEL), blocked)
-        # Where this part touches another shape: a rival color part, or another
-        # shape's component a pixel or two away (not a speck of noise or ringing).
-        touching = sum(rivals, self.neighbours.view(np.uint8))
-        contact = _near(touching) if touching.any() else None
+        region = cv2.dilate(part, _KERNEL)
+        contact = None
+        if rivals or not self.alone:
+            blocked = self.others
+            if rivals:
+                blocked = blocked.copy()
+                for r in rivals:
+                    blocked |= r
+            # All masks are 0 and 1: the saturated difference is "in one, not the other".
+            region = cv2.subtract(region, blocked)
+            # Where this part touches another shape: a rival color part, or another
+            # shape's component a pixel or two away (not a speck of noise or ringing).
+            touching = sum(rivals, self.neighbours.view(np.uint8))
+            contact = _near(touching) if touching.any() else None
         # The coverage: contrast / depth, at most 1, within the region (the
         # contrast is never negative, so only the upper clip acts).
         alpha = np.divide(self.contrast, np.float32(depth), dtype=np.float32)
