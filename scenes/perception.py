@@ -103,6 +103,11 @@ RINGING_SMALL_MARGIN = 2.0
 RINGING_DENT = 4.0
 #: The ringing level is this percentile of the contrast there.
 RINGING_PERCENTILE = 99.5
+#: In a ringing (compressed) picture, a shape at least this much brighter or
+#: darker than the paper (levels of luma, Rec. 601) is traced from its luma.
+LUMA_LEVELS = 40.0
+#: Rec. 601 luma weights of B, G and R (JPEG's Y).
+_LUMA_BGR = np.array([0.114, 0.587, 0.299], np.float32)
 #: A background whose blocks stray from the smooth field by more than this
 #: (median, levels) is not plain paper: a photograph's backdrop, a texture.
 MAX_MISFIT = 4.0
@@ -717,9 +722,12 @@ class _Roi:
             # shape's component a pixel or two away (not a speck of noise or ringing).
             touching = sum(rivals, self.neighbours.view(np.uint8))
             contact = _near(touching) if touching.any() else None
-        # The coverage: contrast / depth, at most 1, within the region (the
-        # contrast is never negative, so only the upper clip acts).
-        alpha = np.divide(self.contrast, np.float32(depth), dtype=np.float32)
+        # The coverage: contrast / depth (in a compressed picture, luma's share
+        # of the color's luma, see _luma_coverage), at most 1, within the region
+        # (neither is negative, so only the upper clip acts).
+        alpha = self._luma_coverage(color) if per.dent else None
+        if alpha is None:
+            alpha = np.divide(self.contrast, np.float32(depth), dtype=np.float32)
         np.minimum(alpha, np.float32(1.0), out=alpha)
         np.multiply(alpha, region, out=alpha)
         half = cv2.compare(alpha, 0.5, cv2.CMP_GE)
@@ -740,6 +748,24 @@ class _Roi:
             )
             out += self._measure_piece(alpha * reg, color, depth, _with(contact, rest))
         return out
+
+    def _luma_coverage(self, color: np.ndarray) -> np.ndarray | None:
+        """The coverage of a shape of `color` read from luma alone (not clipped at 1), or None.
+
+        JPEG stores color at half the resolution of brightness (chroma
+        subsampling) and quantizes it harder: a yellow shape on white, whose
+        contrast is nearly all in blue, gets an outline blurred and dented by
+        16 px color blocks, which read as notches (trapezoids as hearts). Its
+        luma keeps the outline sharp. A shape too close to the paper in luma
+        (a pale yellow) keeps the largest channel's contrast (None).
+        """
+        y_color = float(np.dot(_LUMA_BGR, color))
+        y_ref = float(np.dot(_LUMA_BGR, self.per.ref))
+        if abs(y_color - y_ref) < LUMA_LEVELS:
+            return None
+        lum = cv2.transform(self.norm.astype(np.float32), _LUMA_BGR.reshape(1, 3))
+        alpha = (lum - np.float32(y_ref)) * np.float32(1.0 / (y_color - y_ref))
+        return np.maximum(alpha, np.float32(0.0), out=alpha)
 
     def _measure_piece(
         self,
