@@ -62,6 +62,14 @@ def test_jpeg_ringing_is_neither_specks_nor_objects(seed: int) -> None:
     assert judge(draw("jpeg", seed)) == []
 
 
+@pytest.mark.parametrize("seed", [23, 54, 533, 547, 577])
+def test_jpeg_outlines_are_read_from_luma(seed: int) -> None:
+    # JPEGs whose yellow, orange or pink shapes had outlines dented by the
+    # subsampled color's blocks (trapezoids and parallelograms read as hearts)
+    # while traced from the largest channel; luma keeps them sharp.
+    assert judge(draw("jpeg", seed)) == []
+
+
 @pytest.mark.parametrize("seed", [16, 103, 152])
 def test_shapes_of_medium_contrast_beside_strong_ones_are_not_ringing(seed: int) -> None:
     # Grey paper, where a slate shape (contrast about 90) lies within 15 px of
