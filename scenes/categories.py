@@ -24,8 +24,10 @@ number):
   SQUARE_ELONGATION), a parallelogram (both pairs parallel, corners not
   square) or a trapezoid (one pair parallel).
 - Notched shapes: five or more notches make a star (any number of points); four
-  make a four-pointed star when the hull has 4 corners (its tips), else a
-  cross (two corners per arm end, 8, fewer when the arm ends are short); two
+  make a four-pointed star when the hull has 4 corners and is a 4-gon to
+  within TIP_EXCESS (four sharp tips), else a cross (two corners per arm end,
+  8; a thin cross's hull is nearly a 4-gon, but its flat arm ends leave
+  more than TIP_EXCESS); two
   make an arrow when the hull has 4 or 5 corners (tip, barbs, tail); one
   makes a heart or a moon when the hull has curved sides (no k-gon of its
   corners fits within POLYGON_EXCESS): a moon when the notch takes a big bite
@@ -74,6 +76,12 @@ RIGHT_DEGREES = 8.0
 POLYGON_EXCESS = 0.008
 #: A one-notch round shape is a moon when its area is below this share of its hull.
 MOON_SOLIDITY = 0.8
+#: A four-notch shape whose hull's 4-gon adds at most this is a four-pointed
+#: star: sharp tips leave at most 0.0024 even at 20 px, while a plus sign's flat
+#: arm ends leave 0.009 or more once they are 3 px wide (measured at 28-80 px:
+#: 0.009-0.019 for arms 0.12 of the span wide, 0.017-0.032 for 0.16; arms of
+#: 2.6 px, 0.006-0.011).
+TIP_EXCESS = 0.006
 
 _INDEX = {name: i for i, name in enumerate(SHAPE_FEATURES)}
 _CONVEX = {3: "triangle", 5: "pentagon", 6: "hexagon", 8: "octagon"}
@@ -133,7 +141,7 @@ def category(desc: tuple[float, ...]) -> str | None:
     if notches == 4:
         # Two corners per arm end make 8; short arm ends blur into fewer. Four
         # sharp tips are a four-pointed star.
-        return "star" if k == 4 else "cross"
+        return "star" if k == 4 and desc[f["excess4"]] <= TIP_EXCESS else "cross"
     if notches == 2:
         return "arrow" if k in (4, 5) else None
     if notches == 1:

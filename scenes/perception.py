@@ -19,7 +19,8 @@ its numbers):
 4. Color: the per-channel median of the part's interior, normalised to the
    paper's reference lighting, in CIELAB. Centroid and moments: coverage
    weighted. Shape: the descriptor of `scenes.descriptor`.
-5. Instances: colors within COLOR_TOLERANCE share a color instance; shapes
+5. Instances: colors within COLOR_TOLERANCE share a color instance (within
+   PRECISE_COLOR_TOLERANCE in a picture without noise or compression); shapes
    share a shape instance when `scenes.categories` puts them in the same
    category (a rectangle of any proportions is a rectangle), and shapes of no
    category when their legacy features agree within SHAPE_TOLERANCES.
@@ -185,6 +186,14 @@ SHAPE_TOLERANCES: tuple[float, ...] = (
 #: Colors within this CIE76 distance are the same color. Flat colors measure
 #: exactly; palette colors are at least 29 apart.
 COLOR_TOLERANCE = 10.0
+#: ...and within this one in a picture that measures colors precisely: noise of
+#: sigma at most PRECISE_NOISE and no compression ringing. There one color's
+#: objects measure within about 2.4 of each other (the medians of pure interior
+#: pixels; the strongest pixels of shapes too small to have any), on two
+#: independent drawers and JPEGs of quality 88 and more, while two pale colors
+#: a person tells apart at once can be 9 apart.
+PRECISE_COLOR_TOLERANCE = 5.0
+PRECISE_NOISE = 2.5
 
 #: Scale at which canonical descriptors are measured (mid-range of the generator).
 CANONICAL_SCALE = 28.0
@@ -288,7 +297,7 @@ def perceive(image: np.ndarray) -> PerceivedScene:
     labs = bgr_to_lab(np.array([t.bgr for t in measured]))  # one conversion for all objects
     colors = [(float(v[0]), float(v[1]), float(v[2])) for v in labs]
     descs = [t.descriptor for t in measured]
-    color_inst = _group_colors(colors)
+    color_inst = _group_colors(colors, found.color_tolerance)
     shape_inst = _group_shapes(descs)
     objects = tuple(
         PerceivedObject(
@@ -378,6 +387,7 @@ class _Pending:
 class _Found:
     objects: list[_Measured]
     notes: list[str]
+    color_tolerance: float = COLOR_TOLERANCE  # how far apart objects of one color measure
 
 
 class _Perceiver:
@@ -490,7 +500,8 @@ class _Perceiver:
             _Measured(t.x, t.y, t.bgr, d, t.area, t.uncertain)
             for t, d in zip(objects, descs, strict=True)
         ]
-        return _Found(measured, [])
+        precise = self.ringing == 0 and bg.noise <= PRECISE_NOISE
+        return _Found(measured, [], PRECISE_COLOR_TOLERANCE if precise else COLOR_TOLERANCE)
 
     def _specks(self, stats: np.ndarray, ringing: float) -> tuple[int, bool]:
         """How many clearly visible specks the picture has, and whether there are more.
@@ -1243,12 +1254,13 @@ def _parts_of(labels: np.ndarray, mask: np.ndarray, f: int, ids: list[int]) -> l
 _ALL_PAIRS = 200
 
 
-def _group_colors(values: list[tuple[float, ...]]) -> list[int]:
-    """Color instance of each value: connected components of `same_color`.
+def _group_colors(values: list[tuple[float, ...]], tolerance: float = COLOR_TOLERANCE) -> list[int]:
+    """Color instance of each value: connected components of CIE76 distance <= tolerance
+    (at COLOR_TOLERANCE, of `same_color`).
 
     Candidate pairs are all pairs of a few objects, or else come from a k-d
     tree, so memory stays linear for 1,000 objects; each candidate is then
-    confirmed with exactly the public test (so both give the same pairs: the
+    confirmed with exactly the distance test (so both give the same pairs: the
     tree's margin is far wider than its rounding).
     """
     arr = np.array(values, dtype=float)
@@ -1257,8 +1269,8 @@ def _group_colors(values: list[tuple[float, ...]]) -> list[int]:
     else:
         from scipy.spatial import cKDTree
 
-        pairs = cKDTree(arr).query_pairs(COLOR_TOLERANCE * (1 + 1e-9), output_type="ndarray")
-    ok = np.sqrt(((arr[pairs[:, 0]] - arr[pairs[:, 1]]) ** 2).sum(axis=1)) <= COLOR_TOLERANCE
+        pairs = cKDTree(arr).query_pairs(tolerance * (1 + 1e-9), output_type="ndarray")
+    ok = np.sqrt(((arr[pairs[:, 0]] - arr[pairs[:, 1]]) ** 2).sum(axis=1)) <= tolerance
     return _components(len(arr), pairs[ok])
 
 

@@ -237,3 +237,64 @@ def test_light_falling_off_from_a_point_is_paper_everywhere(apex: tuple[int, int
     canvas *= (1 - 0.3 * r / r.max())[..., None]
     seen = perceive(np.clip(np.rint(canvas), 0, 255).astype(np.uint8))
     assert sorted((round(o.x), round(o.y)) for o in seen.objects) == [(320, 220), (500, 380)]
+
+
+def _plus(arm: float) -> list[tuple[float, float]]:
+    a, b = arm, 1.0  # arms `arm` of the span wide
+    return [
+        (a, -b), (a, -a), (b, -a), (b, a), (a, a), (a, b),
+        (-a, b), (-a, a), (-b, a), (-b, -a), (-a, -a), (-a, -b),
+    ]  # fmt: skip
+
+
+def _four_star(inner: float) -> list[tuple[float, float]]:
+    t = np.pi / 4 * np.arange(8)
+    r = np.where(np.arange(8) % 2 == 0, 1.0, inner)
+    return list(zip(r * np.cos(t), r * np.sin(t), strict=True))
+
+
+def test_thin_crosses_are_crosses_and_four_sharp_tips_a_star() -> None:
+    # A plus sign with thin arms has a hull that is nearly a square through its
+    # arm ends, as a four-pointed star's is through its tips; the flat arm ends
+    # tell them apart, from 28 px (arms of 3.4 px) to 88 px.
+    image = np.full((480, 640, 3), 255, np.uint8)
+    truth = []
+    for row, (name, shapes) in enumerate(
+        (("cross", [_plus(w) for w in (0.12, 0.16, 0.24, 0.4)]),
+         ("star", [_four_star(r) for r in (0.25, 0.4, 0.5, 0.35)]))
+    ):  # fmt: skip
+        for col, pts in enumerate(shapes):
+            cx, cy = 90 + 150 * col, 120 + 220 * row
+            paint(image, _poly(pts, 14 + 10 * col, 23 * col + 7, cx, cy), (40, 90, 200))
+            truth.append((cx, cy, name))
+    seen = perceive(image)
+    assert len(seen.objects) == 8
+    for o in seen.objects:
+        name = min(truth, key=lambda t: (t[0] - o.x) ** 2 + (t[1] - o.y) ** 2)[2]
+        assert category(o.shape_descriptor) == name, (o.x, o.y)
+
+
+def test_pale_colors_a_person_tells_apart_are_two_colors() -> None:
+    # Two pale tints 9 CIELAB units apart, on clean paper: their medians measure
+    # exactly, so they are two colors; with noise of sigma 6 colors measure
+    # less exactly, and the same two are one.
+    pale = [(228, 232, 255), (240, 226, 250)]  # BGR: a pale peach and a pale pink
+    lab = [color_lab_of(c) for c in pale]
+    assert 8.0 < float(np.linalg.norm(np.subtract(lab[0], lab[1]))) < 10.0
+    image = np.full((240, 320, 3), 255, np.uint8)
+    for i, color in enumerate(pale * 2):
+        cv2.circle(image, (50 + 70 * i, 120), 24, color, -1, cv2.LINE_AA)
+    seen = perceive(image)
+    assert len(seen.objects) == 4
+    assert len({o.color_instance for o in seen.objects}) == 2
+    rng = np.random.default_rng(3)
+    noisy = np.clip(image + rng.normal(0, 6, image.shape), 0, 255).astype(np.uint8)
+    seen = perceive(noisy)
+    assert len(seen.objects) == 4
+    assert len({o.color_instance for o in seen.objects}) == 1
+
+
+def color_lab_of(bgr: tuple[int, int, int]) -> tuple[float, ...]:
+    from curiobot.scenes.palette import bgr_to_lab
+
+    return tuple(float(v) for v in bgr_to_lab(np.array([bgr], dtype=float))[0])
