@@ -1,14 +1,16 @@
-"""Perception on pictures from an independent drawer (foreign_drawer), per condition.
+"""Perception on pictures from two independent drawers, per condition.
 
 A quick regression guard: SCENES pictures per condition (fewer at 1920 x 1080),
 seeds apart from the ones the sweep script reports on. The full measurement,
-hundreds of pictures per condition, is `python tests/foreign/sweep.py`.
+hundreds of pictures per condition, is `python tests/foreign/sweep.py
+[--drawer second]`.
 """
 
 from __future__ import annotations
 
 import numpy as np
 import pytest
+import second_drawer
 from foreign_drawer import CONDITIONS, draw, polygon_distance
 from foreign_score import judge
 
@@ -34,6 +36,24 @@ def test_large_pictures() -> None:
     assert not bad, bad
 
 
+@pytest.mark.parametrize("condition", [c for c in second_drawer.CONDITIONS if c != "large"])
+def test_condition_of_the_second_drawer(condition: str) -> None:
+    results = {
+        seed: judge(second_drawer.draw(condition, seed))
+        for seed in range(FIRST_SEED, FIRST_SEED + SCENES)
+    }
+    bad = {seed: problems[:3] for seed, problems in results.items() if problems}
+    assert SCENES - len(bad) >= PERFECT, bad
+
+
+def test_large_pictures_of_the_second_drawer() -> None:
+    results = {
+        seed: judge(second_drawer.draw("large", seed)) for seed in range(FIRST_SEED, FIRST_SEED + 2)
+    }
+    bad = {seed: problems[:3] for seed, problems in results.items() if problems}
+    assert not bad, bad
+
+
 def test_the_drawer_draws_what_it_says() -> None:
     # The drawer itself: every condition gives objects, deterministic pictures,
     # and touching neighbours only in the gaps condition.
@@ -42,6 +62,10 @@ def test_the_drawer_draws_what_it_says() -> None:
         assert (a.image == b.image).all() and len(a.objects) >= 8
     big = draw("large", 1)
     assert big.image.shape == (1080, 1920, 3) and len(big.objects) == 60
+    for condition in second_drawer.CONDITIONS:
+        a, b = second_drawer.draw(condition, 3), second_drawer.draw(condition, 3)
+        assert (a.image == b.image).all() and len(a.objects) >= 8
+    assert second_drawer.draw("large", 1).image.shape == (1080, 1920, 3)
 
 
 @pytest.mark.parametrize("seed", [8, 11, 30, 33, 50, 52, 71, 92])
