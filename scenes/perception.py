@@ -839,20 +839,23 @@ class _Roi:
         """
         if self.per.dent or self.per.noise > VALLEY_NOISE * depth:
             return []
+        full = cv2.compare(alpha, VALLEY_LEVEL, cv2.CMP_GE)
+        # Cores that the full pixels still join are one shape whose thin part
+        # (an arrow's shaft) eroded away, not shapes apart along a seam: when
+        # the full pixels are one piece (the common case), so is the shape.
+        n_whole, whole = cv2.connectedComponents(full, connectivity=4)
+        if n_whole <= 2:
+            return []
         # Eroded: a shape's core has an inside, a row of full pixels along an
         # edge (some rasterisers' coverage steps) does not.
-        full = cv2.compare(alpha, VALLEY_LEVEL, cv2.CMP_GE)
         core = cv2.erode(full, _KERNEL)
         n, lab = cv2.connectedComponents(core, connectivity=4)
-        if n <= 2:  # one core or none: one shape (the common case, without sizes)
+        if n <= 2:  # one core or none: one shape (without sizes)
             return []
         sizes = np.bincount(lab.ravel(), minlength=n)
         big = [j for j in range(1, n) if sizes[j] >= MIN_PIXELS][:255]
         if len(big) < 2:
             return []
-        # Cores that the full pixels still join are one shape whose thin part
-        # (an arrow's shaft) eroded away, not shapes apart along a seam: one label.
-        _, whole = cv2.connectedComponents(full, connectivity=4)
         group: dict[int, int] = {}
         cores = np.zeros(alpha.shape, np.uint8)
         for j in big:
