@@ -13,7 +13,7 @@ import pytest
 from curiobot.scenes.categories import category
 from curiobot.scenes.generator import scene_for_seed
 from curiobot.scenes.model import PerceivedScene, SceneError, load_scene, save_scene
-from curiobot.scenes.palette import color_bgr
+from curiobot.scenes.palette import bgr_to_lab, color_bgr
 from curiobot.scenes.perception import (
     PROCESS_MAX_PIXELS,
     canonical_shape_descriptor,
@@ -279,7 +279,7 @@ def test_pale_colors_a_person_tells_apart_are_two_colors() -> None:
     # exactly, so they are two colors; with noise of sigma 6 colors measure
     # less exactly, and the same two are one.
     pale = [(228, 232, 255), (240, 226, 250)]  # BGR: a pale peach and a pale pink
-    lab = [color_lab_of(c) for c in pale]
+    lab = bgr_to_lab(np.array(pale, dtype=float))
     assert 8.0 < float(np.linalg.norm(np.subtract(lab[0], lab[1]))) < 10.0
     image = np.full((240, 320, 3), 255, np.uint8)
     for i, color in enumerate(pale * 2):
@@ -292,9 +292,3 @@ def test_pale_colors_a_person_tells_apart_are_two_colors() -> None:
     seen = perceive(noisy)
     assert len(seen.objects) == 4
     assert len({o.color_instance for o in seen.objects}) == 1
-
-
-def color_lab_of(bgr: tuple[int, int, int]) -> tuple[float, ...]:
-    from curiobot.scenes.palette import bgr_to_lab
-
-    return tuple(float(v) for v in bgr_to_lab(np.array([bgr], dtype=float))[0])
