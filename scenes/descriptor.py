@@ -333,10 +333,30 @@ def describe_all(items: Sequence[Item]) -> list[tuple[float, ...]]:
     rounds = _hull_roundness_all(hulls, centers)
     harmonics = _hull_harmonics_all(hulls, centers)
     fits = _corner_fits_all(hulls)
+    rows = []
     for n, i in enumerate(live):
         outline, m, _, _, notch = items[i]
         assert outline is not None
-        out[i] = _describe_one(outline, m, hulls[n], notch, rounds[n], harmonics[n], fits[n])
+        rows.append(_describe_one(outline, m, hulls[n], notch, rounds[n], harmonics[n], fits[n]))
+    for i, row in zip(live, _round6(rows), strict=True):
+        out[i] = tuple(row)
+    return out
+
+
+def _round6(rows: list[tuple[float, ...]]) -> list[list[float]]:
+    """Python's round(v, 6) of every value, in one numpy pass for all objects.
+
+    Per value, Python's round costs more than the rest of a descriptor's
+    arithmetic. numpy rounds the scaled value, rint(v * 1e6) / 1e6, which is
+    Python's (correctly rounded) result except where v * 1e6 lies within its
+    own rounding error of a half: those few values are rounded by Python.
+    """
+    values = np.array(rows, dtype=np.float64)
+    scaled = values * 1e6
+    out = (np.rint(scaled) / 1e6).tolist()
+    near_half = np.abs(scaled - np.floor(scaled) - 0.5) < 1e-3
+    for r, c in zip(*np.nonzero(near_half), strict=True):
+        out[r][c] = round(float(values[r, c]), 6)
     return out
 
 
@@ -394,7 +414,7 @@ def _describe_one(
         size,
         perimeter,
     )
-    return tuple([round(float(v), 6) for v in values])
+    return values
 
 
 def _deepest(outline: Outline) -> float:
@@ -406,7 +426,7 @@ def _deepest(outline: Outline) -> float:
         return float(depths.max()) if depths.size else 0.0
     if d is None or not d.size:  # a convex outline: OpenCV gives no defects, or none of them
         return 0.0
-    return float(d.reshape(-1, 4)[:, 3].max()) / (256.0 * OUTLINE_UPSAMPLE)
+    return max(d.ravel()[3::4].tolist()) / (256.0 * OUTLINE_UPSAMPLE)
 
 
 def defect_depths(outline_pts: np.ndarray, hull_idx: np.ndarray) -> np.ndarray:
@@ -549,7 +569,7 @@ def _quad_angles(quad: np.ndarray | None) -> tuple[float, float, float]:
     if quad is None or len(quad) != 4:
         return (90.0, 90.0, 90.0)
     # Four points: plain floats, and no loops, are faster than numpy here.
-    (x0, y0), (x1, y1), (x2, y2), (x3, y3) = quad.astype(np.float64).tolist()
+    (x0, y0), (x1, y1), (x2, y2), (x3, y3) = quad.tolist()  # float32 to float: exact
     deg, atan2 = math.degrees, math.atan2
     a0, a1 = deg(atan2(y1 - y0, x1 - x0)), deg(atan2(y2 - y1, x2 - x1))
     a2, a3 = deg(atan2(y3 - y2, x3 - x2)), deg(atan2(y0 - y3, x0 - x3))

@@ -36,7 +36,7 @@ import io
 import math
 import warnings
 from dataclasses import dataclass
-from functools import cache
+from functools import cache, cached_property
 from pathlib import Path
 
 import cv2
@@ -398,6 +398,7 @@ class _Perceiver:
         self.h, self.w = bgr.shape[:2]
         self.bg = bgmod.estimate(bgr)
         self.ref = np.array(self.bg.reference, dtype=np.float32)
+        self.ref_values: list[float] = self.ref.tolist()
         self.smooth = self.bg.noise > SMOOTH_NOISE
         self.dent = 0.0
         self.ringing = 0.0
@@ -611,13 +612,7 @@ class _Roi:
         self.own = own.view(np.uint8)
         # Most boxes hold no other component: then no masks of others to build or apply.
         self.alone = cv2.countNonZero(lab) == area
-        if self.alone:
-            self.others = np.zeros_like(self.own)
-            self.neighbours = self.others.view(bool)
-        else:
-            self.others = np.not_equal(lab, 0).view(np.uint8) ^ self.own
-            # Shape-sized components in the box.
-            self.neighbours = self.others.view(bool) & per.shapes[lab]
+        self._lab = lab
         pix = per.src[y0:y1, x0:x1]
         self.pix = pix
         if per.field is None:
@@ -631,6 +626,20 @@ class _Roi:
             self.norm = pix * gain  # float32
             away = np.subtract(self.norm, per.ref)
             self.contrast = _channel_max(np.abs(away, out=away))
+
+    @cached_property
+    def others(self) -> np.ndarray:
+        """The other components' pixels in the box (0 and 1), built only when asked for."""
+        if self.alone:
+            return np.zeros_like(self.own)
+        return np.not_equal(self._lab, 0).view(np.uint8) ^ self.own
+
+    @cached_property
+    def neighbours(self) -> np.ndarray:
+        """The pixels of shape-sized other components in the box (bool)."""
+        if self.alone:
+            return self.others.view(bool)
+        return self.others.view(bool) & self.per.shapes[self._lab]
 
     def _interior(self, mask: np.ndarray) -> np.ndarray:
         core = cv2.erode(mask, _KERNEL, iterations=2)
@@ -712,7 +721,11 @@ class _Roi:
     ) -> list[_Pending]:
         """The objects of one color part: its pieces at half coverage, split at necks."""
         per = self.per
-        depth = float(np.abs(color.astype(np.float32) - per.ref).max())
+        # The largest channel's distance from the paper, as float32 arithmetic gives
+        # it: the exact difference of float32 values, rounded once to float32.
+        c0, c1, c2 = color.astype(np.float32).tolist()
+        r0, r1, r2 = per.ref_values
+        depth = float(np.float32(max(abs(c0 - r0), abs(c1 - r1), abs(c2 - r2))))
         if depth < MIN_CONTRAST:
             return []
         if rivals and depth <= RINGING_MARGIN * per.ringing:

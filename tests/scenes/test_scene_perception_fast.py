@@ -17,6 +17,7 @@ from curiobot.scenes.descriptor import (
     _between,
     _encloses_each,
     _quad_angles,
+    _round6,
     notch_features,
     notches,
     polygon_defects,
@@ -311,3 +312,20 @@ def test_batched_enclosure_is_the_plain_test_polygon_by_polygon() -> None:
         expected.append(_plain_encloses(fit, hull))
     assert 50 < sum(expected) < 350  # both answers are exercised
     assert _encloses_each(polygons, points) == expected
+
+
+def test_rounding_all_descriptors_at_once_is_pythons_round() -> None:
+    rng = np.random.default_rng(6)
+    # Values of every magnitude a descriptor has, and values a hair either side of
+    # a half in the sixth decimal, where numpy's rint(v * 1e6) / 1e6 can differ.
+    wide = rng.uniform(-2.0, 2.0, 4000) * 10.0 ** rng.integers(-8, 4, 4000)
+    k = rng.integers(0, 10**7, 4000)
+    halves = (k + 0.5) / 1e6
+    edges = np.concatenate([halves, np.nextafter(halves, 0), np.nextafter(halves, 1)])
+    values = np.concatenate([wide, edges, -edges, [0.0, -0.0, 1.0, 0.786637500000001]])
+    rows = values[: len(values) // 8 * 8].reshape(-1, 8).tolist()
+    got = _round6([tuple(r) for r in rows])
+    want = [[round(v, 6) for v in r] for r in rows]
+    assert got == want
+    # numpy alone is not Python's round here: the test covers the near-half fallback.
+    assert (np.rint(np.array(rows) * 1e6) / 1e6).tolist() != want
