@@ -533,35 +533,50 @@ def _encloses_each(
 
     All polygons' edges against their points in one numpy pass: a picture's
     objects are many and small, and per-polygon calls would cost more in
-    overhead than in arithmetic.
+    overhead than in arithmetic. Point sets passed for several polygons (one
+    hull's fits) are gathered once.
     """
     if not polygons:
         return []
-    counts = np.array([len(poly) for poly in polygons])
-    starts = np.concatenate(([0], np.cumsum(counts)[:-1]))
-    a = np.concatenate([poly.reshape(-1, 2) for poly in polygons]).astype(np.float64)
+    counts = [len(poly) for poly in polygons]
+    starts = np.cumsum([0, *counts[:-1]])
+    a = np.concatenate(polygons).reshape(-1, 2).astype(np.float64)
     # Each vertex's successor within its own polygon (the last one's is the first).
     succ = np.arange(1, len(a) + 1)
-    succ[starts + counts - 1] = starts
-    b = a[succ]
+    succ[starts + np.array(counts) - 1] = starts
+    b = np.take(a, succ, axis=0)
     e = b - a
     owner = np.repeat(np.arange(len(polygons)), counts)  # each edge's polygon
-    # Every (edge, point of the edge's polygon) pair, edge after edge.
-    sizes = np.array([len(pts.reshape(-1, 2)) for pts in points])
-    first = np.concatenate(([0], np.cumsum(sizes)[:-1]))
-    p = np.concatenate([pts.reshape(-1, 2) for pts in points]).astype(np.float64)
-    per_edge = sizes[owner]
-    pair_start = np.concatenate(([0], np.cumsum(per_edge)[:-1]))
-    edge = np.repeat(np.arange(len(a)), per_edge)
-    point = first[owner][edge] + np.arange(len(edge)) - pair_start[edge]
-    # Signed distance of each point from its edge's line, inside positive.
-    cross = (p[point, 1] - a[edge, 1]) * e[edge, 0] - (p[point, 0] - a[edge, 0]) * e[edge, 1]
-    length = np.maximum(np.hypot(e[:, 0], e[:, 1]), 1e-12)
+    # Each distinct point set once; per polygon, where its set starts and its size.
+    where: dict[int, tuple[int, int]] = {}
+    sets, firsts, sizes, at = [], [], [], 0
+    for pts in points:
+        got = where.get(id(pts))  # the sequence holds every set: ids are not reused
+        if got is None:
+            flat = pts.reshape(-1, 2)
+            got = where[id(pts)] = (at, len(flat))
+            sets.append(flat)
+            at += len(flat)
+        firsts.append(got[0])
+        sizes.append(got[1])
+    first_of, size_of = np.array(firsts), np.array(sizes)
+    p = np.concatenate(sets).astype(np.float64)
     shoelace = np.add.reduceat(a[:, 0] * b[:, 1] - b[:, 0] * a[:, 1], starts)
     orientation = np.where(shoelace >= 0, 1.0, -1.0)[owner]
-    inside = orientation[edge] * cross / length[edge] >= -slack
+    length = np.maximum(np.hypot(e[:, 0], e[:, 1]), 1e-12)
+    # Every (edge, point of the edge's polygon) pair, edge after edge: an edge's
+    # values repeated for its points, the points gathered as complex numbers
+    # (numpy gathers rows of a 2-D array many times slower than single values).
+    per_edge = size_of[owner]
+    pair_start = np.cumsum(np.concatenate(([0], per_edge[:-1])))
+    point = np.repeat(first_of[owner] - pair_start, per_edge) + np.arange(per_edge.sum())
+    q = np.take(p.view(np.complex128).ravel(), point)
+    ax, ay, ex, ey = (np.repeat(v, per_edge) for v in (a[:, 0], a[:, 1], e[:, 0], e[:, 1]))
+    # Signed distance of each point from its edge's line, inside positive.
+    cross = (q.imag - ay) * ex - (q.real - ax) * ey
+    inside = np.repeat(orientation, per_edge) * cross / np.repeat(length, per_edge) >= -slack
     edge_ok = np.logical_and.reduceat(inside, pair_start)
-    return [bool(v) for v in np.logical_and.reduceat(edge_ok, starts)]
+    return np.logical_and.reduceat(edge_ok, starts).tolist()
 
 
 def _quad_angles(quad: np.ndarray | None) -> tuple[float, float, float]:

@@ -340,6 +340,7 @@ def _as_bgr(image: np.ndarray) -> np.ndarray:
 
 
 _KERNEL = np.ones((3, 3), dtype=np.uint8)
+_KERNEL5 = np.ones((5, 5), dtype=np.uint8)
 _ROW3 = np.ones((1, 3), dtype=np.uint8)
 
 
@@ -1113,7 +1114,7 @@ def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
     f = OUTLINE_UPSAMPLE // 2
     mask = np.ascontiguousarray(outline.mask[1::2, 1::2])
     dist = cv2.distanceTransform(mask, cv2.DIST_L2, 5)
-    peak = cv2.dilate(dist, np.ones((5, 5), np.uint8))
+    peak = cv2.dilate(dist, _KERNEL5)
     # Local maxima at least 2 px high, in row-major order (as np.argwhere lists them).
     maxima = cv2.bitwise_and(
         cv2.compare(dist, peak, cv2.CMP_GE), cv2.compare(dist, 2.0 * f, cv2.CMP_GE)
@@ -1125,7 +1126,7 @@ def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
     heights = dist[xy[:, 1], xy[:, 0]]
     order = np.argsort(-heights, kind="stable")
     kept: list[tuple[int, int, float]] = []
-    seen: list[tuple[int, int, float]] = []
+    seen: list[tuple[int, int, float]] = []  # (row, column, squared height)
     uncertain = False
     levels: dict[int, np.ndarray] = {}
 
@@ -1141,9 +1142,14 @@ def _neck_split(outline: Outline) -> tuple[list[np.ndarray], bool]:
         xy[order, 1].tolist(), xy[order, 0].tolist(), heights[order].tolist(), strict=True
     ):
         # Within the inscribed disc of a higher maximum: the same part.
-        if any((y - sy) ** 2 + (x - sx) ** 2 <= sr * sr for sy, sx, sr in seen):
+        inside = False
+        for sy, sx, sr2 in seen:  # a plain loop: any() over a generator costs twice as much
+            if (y - sy) ** 2 + (x - sx) ** 2 <= sr2:
+                inside = True
+                break
+        if inside:
             continue
-        seen.append((y, x, r))
+        seen.append((y, x, r * r))
         if not kept:
             kept.append((y, x, r))
             continue

@@ -312,6 +312,18 @@ def test_batched_enclosure_is_the_plain_test_polygon_by_polygon() -> None:
         expected.append(_plain_encloses(fit, hull))
     assert 50 < sum(expected) < 350  # both answers are exercised
     assert _encloses_each(polygons, points) == expected
+    # One hull's fits share its points (as the corner fits pass them): the same answers.
+    shared, fits, expected = [], [], []
+    for hull in points[:100]:
+        for k in range(3, 9):
+            fit = hull if len(hull) <= k else cv2.approxPolyN(hull, k)
+            if rng.random() < 0.3:
+                fit = (fit.astype(np.float64) * 0.95).astype(np.float32)
+            shared.append(hull)
+            fits.append(fit.reshape(-1, 2))
+            expected.append(_plain_encloses(fit, hull))
+    assert 50 < sum(expected) < len(expected) - 50
+    assert _encloses_each(fits, shared) == expected
 
 
 def test_rounding_all_descriptors_at_once_is_pythons_round() -> None:
