@@ -47,6 +47,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import cv2
 import numpy as np
@@ -330,8 +331,9 @@ def describe_all(items: Sequence[Item]) -> list[tuple[float, ...]]:
         assert o is not None
         hulls.append(o.points[o.hull_idx])
     centers = np.array([(items[i][2], items[i][3]) for i in live], dtype=np.float64)
-    rounds = _hull_roundness_all(hulls, centers)
-    harmonics = _hull_harmonics_all(hulls, centers)
+    segments = _segments(hulls, centers)
+    rounds = _hull_roundness_all(segments)
+    harmonics = _hull_harmonics_all(segments)
     fits = _corner_fits_all(hulls)
     rows = []
     for n, i in enumerate(live):
@@ -604,30 +606,39 @@ def _between(a: float, b: float) -> float:
     return min(d, 180.0 - d)  # lines, not directions
 
 
-def _segments(
-    hulls: Sequence[np.ndarray], centers: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """All hulls' vertices relative to their centroids, one after another (float64),
-    with each vertex's object number and each object's first vertex."""
+class _Segments(NamedTuple):
+    """All hulls' vertices relative to their centroids, one hull after another."""
+
+    p: np.ndarray  # (n, 2) float64
+    obj: np.ndarray  # each vertex's object number
+    starts: np.ndarray  # each object's first vertex
+    counts: np.ndarray  # each object's vertex count
+
+
+def _segments(hulls: Sequence[np.ndarray], centers: np.ndarray) -> _Segments:
+    """The hulls' vertices relative to their centroids (see _Segments)."""
     counts = np.array([len(h) for h in hulls])
     starts = np.concatenate(([0], np.cumsum(counts)[:-1]))
     obj = np.repeat(np.arange(len(hulls)), counts)
-    p0 = np.concatenate(hulls).reshape(-1, 2).astype(np.float64) - centers[obj]
-    return p0, obj, starts
+    # (np.take and np.repeat along rows: numpy's row indexing is many times slower.)
+    p0 = np.concatenate(hulls).reshape(-1, 2).astype(np.float64) - np.repeat(
+        centers, counts, axis=0
+    )
+    return _Segments(p0, obj, starts, counts)
 
 
-def _hull_roundness_all(hulls: Sequence[np.ndarray], centers: np.ndarray) -> list[float]:
+def _hull_roundness_all(segments: _Segments) -> list[float]:
     """Per hull, nearest over farthest distance from the centroid to the hull.
 
     The hull, not the outline, so that notches (heart, moon) do not make it
     jitter; for convex shapes the two are the same.
     """
-    p0, _, starts = _segments(hulls, centers)
+    p0, starts = segments.p, segments.starts
     ends = np.append(starts[1:], len(p0))
     # Each vertex's successor within its own hull (the last one's is the first).
     succ = np.arange(1, len(p0) + 1)
     succ[ends - 1] = starts
-    seg = p0[succ] - p0
+    seg = np.take(p0, succ, axis=0) - p0
     t = np.clip(-(p0 * seg).sum(1) / np.maximum((seg * seg).sum(1), 1e-12), 0.0, 1.0)
     near = np.hypot(*(p0 + t[:, None] * seg).T)
     nearest = np.minimum.reduceat(near, starts)
@@ -641,31 +652,30 @@ _RAY_ANGLES = 2 * np.pi * np.arange(_RAYS) / _RAYS
 _RAY_DX, _RAY_DY = np.cos(_RAY_ANGLES), np.sin(_RAY_ANGLES)
 
 
-def _hull_harmonics_all(hulls: Sequence[np.ndarray], centers: np.ndarray) -> np.ndarray:
+def _hull_harmonics_all(segments: _Segments) -> np.ndarray:
     """Per hull, the amplitudes of HARMONICS in its radius-against-angle profile.
 
     The profile is sampled on _RAYS equal angles and divided by its mean, so
     the amplitudes are invariant to scale, and (being magnitudes) to rotation.
     A regular n-gon has energy only at multiples of n.
     """
-    p, obj, starts = _segments(hulls, centers)
-    counts = np.diff(np.append(starts, len(p)))
+    p, obj, starts, counts = segments
     ang = np.arctan2(p[:, 1], p[:, 0]) % (2 * np.pi)
     order = np.lexsort((ang, obj))  # by angle within each hull (stable)
-    p, ang = p[order], ang[order]
+    p, ang = np.take(p, order, axis=0), ang[order]
     # The centroid is inside the hull, so the hull is star-shaped about it and each
     # ray crosses the edge between the two vertices whose angles bracket it.
     # One search for all hulls: keys offset by 8 (> 2 pi) per hull.
     key = obj * 8.0 + ang
-    n_obj = len(hulls)
+    n_obj = len(starts)
     rays = (np.arange(n_obj)[:, None] * 8.0 + _RAY_ANGLES[None]).ravel()
     first = np.repeat(starts, _RAYS)
     count = np.repeat(counts, _RAYS)
     j = (np.searchsorted(key, rays, side="right") - first) % count
-    a, b = p[first + (j - 1) % count], p[first + j]
-    e = b - a
-    dx, dy = np.tile(_RAY_DX, n_obj), np.tile(_RAY_DY, n_obj)
-    den = dx * e[:, 1] - dy * e[:, 0]
+    a, b = np.take(p, first + (j - 1) % count, axis=0), np.take(p, first + j, axis=0)
+    e = (b - a).reshape(n_obj, _RAYS, 2)
+    den = (_RAY_DX * e[..., 1] - _RAY_DY * e[..., 0]).ravel()
+    e = e.reshape(-1, 2)
     num = a[:, 0] * e[:, 1] - a[:, 1] * e[:, 0]
     safe = np.abs(den) > 1e-12
     r = np.where(safe, num / np.where(safe, den, 1.0), np.hypot(a[:, 0], a[:, 1]))
