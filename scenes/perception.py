@@ -36,8 +36,9 @@ import io
 import math
 import warnings
 from dataclasses import dataclass
-from functools import cache, cached_property
+from functools import cache, cached_property, lru_cache
 from pathlib import Path
+from typing import NamedTuple
 
 import cv2
 import numpy as np
@@ -356,9 +357,12 @@ def _channel_max(image: np.ndarray) -> np.ndarray:
     return np.ascontiguousarray(wide[:, 1::3])
 
 
-@dataclass(frozen=True, slots=True)
-class _Measured:
-    """One object's measurements, before objects are ordered and grouped."""
+class _Measured(NamedTuple):
+    """One object's measurements, before objects are ordered and grouped.
+
+    (Named tuples, not dataclasses: a picture makes one of these and one
+    _Pending per object, and a frozen dataclass costs four times as much to make.)
+    """
 
     x: float
     y: float
@@ -368,8 +372,7 @@ class _Measured:
     uncertain: bool = False
 
 
-@dataclass(frozen=True, slots=True)
-class _Pending:
+class _Pending(NamedTuple):
     """One object's measurements before its descriptor (computed for all objects at once)."""
 
     x: float
@@ -571,7 +574,11 @@ class _Perceiver:
         return (level if level >= SEED_LEVELS else 0.0), near
 
     def _band_level(self, band: np.ndarray) -> float:
-        """The RINGING_PERCENTILE of the contrast in a band (0 for fewer than 50 pixels)."""
+        """The RINGING_PERCENTILE of the contrast in a band (0 for fewer than 50 pixels,
+        and 0 when no level there reaches SEED_LEVELS, the least that counts as ringing)."""
+        if cv2.minMaxLoc(self.contrast, band)[1] < SEED_LEVELS:
+            # Then so is the percentile: the histogram's pass is not needed.
+            return 0.0
         # From the histogram of the levels under the band, in one pass over the
         # picture: no copy of the band's values, and no sort as in np.percentile.
         # (float32 counts are exact up to 2^24, past the picture size limit.)
@@ -1287,13 +1294,21 @@ def _group_colors(values: list[tuple[float, ...]], tolerance: float = COLOR_TOLE
     """
     arr = np.array(values, dtype=float)
     if len(arr) <= _ALL_PAIRS:
-        pairs = np.stack(np.triu_indices(len(arr), 1), axis=1)
+        pairs = _all_pairs(len(arr))
     else:
         from scipy.spatial import cKDTree
 
         pairs = cKDTree(arr).query_pairs(tolerance * (1 + 1e-9), output_type="ndarray")
     ok = np.sqrt(((arr[pairs[:, 0]] - arr[pairs[:, 1]]) ** 2).sum(axis=1)) <= tolerance
     return _components(len(arr), pairs[ok])
+
+
+@lru_cache(maxsize=8)
+def _all_pairs(n: int) -> np.ndarray:
+    """Every pair (i, j), i < j < n (read-only: shared between calls)."""
+    pairs = np.stack(np.triu_indices(n, 1), axis=1)
+    pairs.flags.writeable = False
+    return pairs
 
 
 def _group_shapes(descs: list[tuple[float, ...]]) -> list[int]:
