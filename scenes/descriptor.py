@@ -286,7 +286,7 @@ def trace(alpha: np.ndarray, separate: float = math.inf) -> Outline | None:
     hull = cv2.convexHull(c, returnPoints=False)
     idx = hull.ravel()
     area = abs(cv2.contourArea(pts))
-    hull_area = max(abs(cv2.contourArea(pts[idx])), 1e-9)
+    hull_area = max(abs(cv2.contourArea(pts.take(idx, axis=0))), 1e-9)
     return Outline(pts, c, idx, mask, area, hull_area, others)
 
 
@@ -329,7 +329,7 @@ def describe_all(items: Sequence[Item]) -> list[tuple[float, ...]]:
     for i in live:
         o = items[i][0]
         assert o is not None
-        hulls.append(o.points[o.hull_idx])
+        hulls.append(o.points.take(o.hull_idx, axis=0))  # the method: less call overhead
     centers = np.array([(items[i][2], items[i][3]) for i in live], dtype=np.float64)
     segments = _segments(hulls, centers)
     rounds = _hull_roundness_all(segments)
@@ -546,7 +546,7 @@ def _encloses_each(
     # Each vertex's successor within its own polygon (the last one's is the first).
     succ = np.arange(1, len(a) + 1)
     succ[starts + np.array(counts) - 1] = starts
-    b = np.take(a, succ, axis=0)
+    b = a.take(succ, axis=0)
     e = b - a
     owner = np.repeat(np.arange(len(polygons)), counts)  # each edge's polygon
     # Each distinct point set once; per polygon, where its set starts and its size.
@@ -572,7 +572,7 @@ def _encloses_each(
     per_edge = size_of[owner]
     pair_start = np.cumsum(np.concatenate(([0], per_edge[:-1])))
     point = np.repeat(first_of[owner] - pair_start, per_edge) + np.arange(per_edge.sum())
-    q = np.take(p.view(np.complex128).ravel(), point)
+    q = p.view(np.complex128).ravel().take(point)
     ax, ay, ex, ey = (np.repeat(v, per_edge) for v in (a[:, 0], a[:, 1], e[:, 0], e[:, 1]))
     # Signed distance of each point from its edge's line, inside positive.
     cross = (q.imag - ay) * ex - (q.real - ax) * ey
@@ -620,7 +620,7 @@ def _segments(hulls: Sequence[np.ndarray], centers: np.ndarray) -> _Segments:
     counts = np.array([len(h) for h in hulls])
     starts = np.concatenate(([0], np.cumsum(counts)[:-1]))
     obj = np.repeat(np.arange(len(hulls)), counts)
-    # (np.take and np.repeat along rows: numpy's row indexing is many times slower.)
+    # (take and repeat along rows: numpy's row indexing is many times slower.)
     p0 = np.concatenate(hulls).reshape(-1, 2).astype(np.float64) - np.repeat(
         centers, counts, axis=0
     )
@@ -638,7 +638,7 @@ def _hull_roundness_all(segments: _Segments) -> list[float]:
     # Each vertex's successor within its own hull (the last one's is the first).
     succ = np.arange(1, len(p0) + 1)
     succ[ends - 1] = starts
-    seg = np.take(p0, succ, axis=0) - p0
+    seg = p0.take(succ, axis=0) - p0
     t = np.clip(-(p0 * seg).sum(1) / np.maximum((seg * seg).sum(1), 1e-12), 0.0, 1.0)
     near = np.hypot(*(p0 + t[:, None] * seg).T)
     nearest = np.minimum.reduceat(near, starts)
@@ -662,7 +662,7 @@ def _hull_harmonics_all(segments: _Segments) -> np.ndarray:
     p, obj, starts, counts = segments
     ang = np.arctan2(p[:, 1], p[:, 0]) % (2 * np.pi)
     order = np.lexsort((ang, obj))  # by angle within each hull (stable)
-    p, ang = np.take(p, order, axis=0), ang[order]
+    p, ang = p.take(order, axis=0), ang[order]
     # The centroid is inside the hull, so the hull is star-shaped about it and each
     # ray crosses the edge between the two vertices whose angles bracket it.
     # One search for all hulls: keys offset by 8 (> 2 pi) per hull.
@@ -672,7 +672,7 @@ def _hull_harmonics_all(segments: _Segments) -> np.ndarray:
     first = np.repeat(starts, _RAYS)
     count = np.repeat(counts, _RAYS)
     j = (np.searchsorted(key, rays, side="right") - first) % count
-    a, b = np.take(p, first + (j - 1) % count, axis=0), np.take(p, first + j, axis=0)
+    a, b = p.take(first + (j - 1) % count, axis=0), p.take(first + j, axis=0)
     e = (b - a).reshape(n_obj, _RAYS, 2)
     den = (_RAY_DX * e[..., 1] - _RAY_DY * e[..., 0]).ravel()
     e = e.reshape(-1, 2)

@@ -341,7 +341,10 @@ def _as_bgr(image: np.ndarray) -> np.ndarray:
 
 
 _KERNEL = np.ones((3, 3), dtype=np.uint8)
+# A square's erosion or dilation twice is one by the square twice as wide, which
+# OpenCV applies at half the cost of its `iterations`.
 _KERNEL5 = np.ones((5, 5), dtype=np.uint8)
+_CONTACT_KERNEL = np.ones((2 * CONTACT_REACH + 1,) * 2, dtype=np.uint8)
 _ROW3 = np.ones((1, 3), dtype=np.uint8)
 
 
@@ -569,7 +572,7 @@ class _Perceiver:
         if level >= SEED_LEVELS:
             # Shapes' bodies are seed pixels, above the level: leaving them out can
             # only lower it, so only a level that counts is measured again without them.
-            body = cv2.dilate(cv2.erode(seeds, _KERNEL, iterations=2), _KERNEL, iterations=2)
+            body = cv2.dilate(cv2.erode(seeds, _KERNEL5), _KERNEL5)
             level = self._band_level(cv2.subtract(band, body))
         return (level if level >= SEED_LEVELS else 0.0), near
 
@@ -650,9 +653,9 @@ class _Roi:
         return self.others.view(bool) & self.per.shapes[self._lab]
 
     def _interior(self, mask: np.ndarray) -> np.ndarray:
-        core = cv2.erode(mask, _KERNEL, iterations=2)
+        core = cv2.erode(mask, _KERNEL5)
         if not cv2.countNonZero(core):
-            core = cv2.erode(mask, _KERNEL, iterations=1)
+            core = cv2.erode(mask, _KERNEL)
         return core.view(bool)  # 0 and 1: valid bools
 
     def _uniform(self, core: np.ndarray) -> np.ndarray | None:
@@ -705,7 +708,7 @@ class _Roi:
         pure = core & (deviation <= flat)
         markers = np.zeros(self.own.shape, np.int32)
         markers[pure] = nearest[pure] + 1
-        paper = (cv2.dilate(self.own, _KERNEL, iterations=2) == 0) | (self.others > 0)
+        paper = (cv2.dilate(self.own, _KERNEL5) == 0) | (self.others > 0)
         markers[paper & (markers == 0)] = len(clusters) + 1
         image = np.clip(np.rint(norm), 0, 255).astype(np.uint8)
         cv2.watershed(image, markers)
@@ -716,7 +719,7 @@ class _Roi:
             m[seam] = 1
             # A shape has an inside: a part that erodes away is a band along an
             # edge (JPEG's color bleeding, an anti-aliased seam), not a shape.
-            inner = pure & (markers == j + 1) & (cv2.erode(m, _KERNEL, iterations=2) > 0)
+            inner = pure & (markers == j + 1) & (cv2.erode(m, _KERNEL5) > 0)
             if int(inner.sum()) < MIN_PIXELS // 2:
                 continue
             parts.append((m, _median(norm[inner])))
@@ -775,9 +778,7 @@ class _Roi:
             piece = (lab == j).astype(np.uint8)
             rest = ((lab != j) & (lab != 0)).astype(np.uint8)
             # A piece keeps its faint rim, never a neighbour's pixels.
-            reg = (
-                cv2.dilate(piece, _KERNEL, iterations=2) & region & (1 - cv2.dilate(rest, _KERNEL))
-            )
+            reg = cv2.dilate(piece, _KERNEL5) & region & (1 - cv2.dilate(rest, _KERNEL))
             out += self._measure_piece(alpha * reg, color, depth, _with(contact, rest))
         return out
 
@@ -940,7 +941,7 @@ class _Roi:
 
 def _near(mask: np.ndarray) -> np.ndarray:
     """Pixels within CONTACT_REACH of a mask's (uint8): where a shape's outline meets another."""
-    return cv2.dilate(mask, _KERNEL, iterations=CONTACT_REACH)
+    return cv2.dilate(mask, _CONTACT_KERNEL)
 
 
 def _with(contact: np.ndarray | None, neighbour: np.ndarray) -> np.ndarray | None:
@@ -1269,7 +1270,7 @@ def _parts_of(labels: np.ndarray, mask: np.ndarray, f: int, ids: list[int]) -> l
     parts = []
     for j in ids:
         p = ((small == j) & inside).astype(np.uint8)
-        grown = cv2.dilate(p, _KERNEL, iterations=2)
+        grown = cv2.dilate(p, _KERNEL5)
         others = inside & (small != j)
         parts.append((grown & (~others).astype(np.uint8)).astype(np.float32))
     return parts

@@ -341,3 +341,19 @@ def test_rounding_all_descriptors_at_once_is_pythons_round() -> None:
     assert got == want
     # numpy alone is not Python's round here: the test covers the near-half fallback.
     assert (np.rint(np.array(rows) * 1e6) / 1e6).tolist() != want
+
+
+def test_a_square_morphology_twice_is_one_by_the_wider_square() -> None:
+    """Perception erodes and dilates by 5 x 5 and 7 x 7 squares where it means 3 x 3
+    two or three times (OpenCV's `iterations`, at twice the cost)."""
+    rng = np.random.default_rng(7)
+    square = np.ones((3, 3), np.uint8)
+    for _ in range(300):
+        h, w = (int(v) for v in rng.integers(1, 40, 2))
+        mask = (rng.random((h, w)) < rng.random()).astype(np.uint8)
+        for times in (2, 3):
+            wide = np.ones((2 * times + 1,) * 2, np.uint8)
+            assert np.array_equal(cv2.erode(mask, square, iterations=times), cv2.erode(mask, wide))
+            assert np.array_equal(
+                cv2.dilate(mask, square, iterations=times), cv2.dilate(mask, wide)
+            )
