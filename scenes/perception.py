@@ -345,6 +345,7 @@ _KERNEL = np.ones((3, 3), dtype=np.uint8)
 # OpenCV applies at half the cost of its `iterations`.
 _KERNEL5 = np.ones((5, 5), dtype=np.uint8)
 _CONTACT_KERNEL = np.ones((2 * CONTACT_REACH + 1,) * 2, dtype=np.uint8)
+_LEVELS = np.arange(256, dtype=np.float32)  # every 8-bit level
 _ROW3 = np.ones((1, 3), dtype=np.uint8)
 
 
@@ -761,9 +762,14 @@ class _Roi:
         # of the color's luma, see _luma_coverage), at most 1, within the region
         # (neither is negative, so only the upper clip acts).
         alpha = self._luma_coverage(color) if per.dent else None
-        if alpha is None:
-            alpha = np.divide(self.contrast, np.float32(depth), dtype=np.float32)
-        np.minimum(alpha, np.float32(1.0), out=alpha)
+        if alpha is None and self.contrast.dtype == np.uint8:
+            # Whole levels (flat paper): the coverage of each of the 256 levels, looked up.
+            lut = np.divide(_LEVELS, np.float32(depth))
+            alpha = cv2.LUT(self.contrast, np.minimum(lut, np.float32(1.0), out=lut))
+        else:
+            if alpha is None:
+                alpha = np.divide(self.contrast, np.float32(depth), dtype=np.float32)
+            np.minimum(alpha, np.float32(1.0), out=alpha)
         np.multiply(alpha, region, out=alpha)
         half = cv2.compare(alpha, 0.5, cv2.CMP_GE)
         n, lab = cv2.connectedComponents(half, connectivity=8)
