@@ -8,10 +8,13 @@ with repr, so two dumps are byte-identical exactly when every value is.
 
 The set: own renders of 12 and 30 objects, seeds 0..19; the 60-object
 1920x1080 render; foreign pictures (tests/foreign) of every condition, seeds 0..4;
-and the extra pictures of `extra_pictures`.
+and the extra pictures of `extra_pictures`. With --wide, another 400 pictures:
+own renders of 30 objects, seeds 40..79, and both foreign drawers' conditions
+(but the large one), seeds 10..29.
 
     python bench/perception_identity.py OUT.json            # dump
     python bench/perception_identity.py OUT.json --against REF.json   # dump and compare
+    python bench/perception_identity.py OUT.json --wide [--against REF.json]
 
 To dump another version of the code, put it first on PYTHONPATH.
 """
@@ -27,6 +30,25 @@ from pathlib import Path
 import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent / "tests" / "foreign"))
+
+
+def wide_pictures() -> Iterator[tuple[str, np.ndarray]]:
+    """(name, BGR picture) of the wider set (`--wide`): more own renders, and both
+    foreign drawers' conditions (but the large one), seeds 10..29."""
+    import foreign_drawer
+    import second_drawer
+
+    from curiobot.scenes.generator import scene_for_seed
+    from curiobot.scenes.render import render
+
+    for seed in range(40, 80):
+        yield f"own-30-{seed}", render(scene_for_seed(30, seed))
+    for drawer, tag in ((foreign_drawer, "foreign"), (second_drawer, "second")):
+        for condition in drawer.CONDITIONS:
+            if condition == "large":
+                continue
+            for seed in range(10, 30):
+                yield f"{tag}-{condition}-{seed}", drawer.draw(condition, seed).image
 
 
 def pictures() -> Iterator[tuple[str, np.ndarray]]:
@@ -81,13 +103,13 @@ def extra_pictures() -> Iterator[tuple[str, np.ndarray]]:
     yield "transparent", rgba
 
 
-def dump() -> dict[str, object]:
-    """Every picture's perceived scene, as plain JSON values."""
+def dump(wide: bool = False) -> dict[str, object]:
+    """Every picture's perceived scene, as plain JSON values (of the wider set if `wide`)."""
     from curiobot.scenes.model import SceneError
     from curiobot.scenes.perception import perceive
 
     out: dict[str, object] = {}
-    for name, image in pictures():
+    for name, image in wide_pictures() if wide else pictures():
         try:
             scene = perceive(image)
         except SceneError as exc:
@@ -118,10 +140,13 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("out", type=Path, help="where to write the dump (JSON)")
     parser.add_argument("--against", type=Path, help="a reference dump to compare with")
+    parser.add_argument(
+        "--wide", action="store_true", help="the wider set: both foreign drawers, 400 pictures"
+    )
     args = parser.parse_args()
     import curiobot.scenes.perception as perception
 
-    result = dump()
+    result = dump(args.wide)
     text = json.dumps(result, indent=1, sort_keys=True) + "\n"
     args.out.write_text(text)
     objects = sum(len(v.get("objects", [])) for v in result.values())  # type: ignore[union-attr]
