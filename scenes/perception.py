@@ -762,13 +762,9 @@ class _Roi:
         # of the color's luma, see _luma_coverage), at most 1, within the region
         # (neither is negative, so only the upper clip acts).
         alpha = self._luma_coverage(color) if per.dent else None
-        if alpha is None and self.contrast.dtype == np.uint8:
-            # Whole levels (flat paper): the coverage of each of the 256 levels, looked up.
-            lut = np.divide(_LEVELS, np.float32(depth))
-            alpha = cv2.LUT(self.contrast, np.minimum(lut, np.float32(1.0), out=lut))
+        if alpha is None:
+            alpha = _coverage(self.contrast, depth)
         else:
-            if alpha is None:
-                alpha = np.divide(self.contrast, np.float32(depth), dtype=np.float32)
             np.minimum(alpha, np.float32(1.0), out=alpha)
         np.multiply(alpha, region, out=alpha)
         half = cv2.compare(alpha, 0.5, cv2.CMP_GE)
@@ -943,6 +939,16 @@ class _Roi:
             near = _with(contact, siblings)
             out += self._measure_piece(a, color, depth, near, neck, valley, sever)
         return out
+
+
+def _coverage(contrast: np.ndarray, depth: float) -> np.ndarray:
+    """min(contrast / depth, 1) in float32, for a contrast of whole levels (uint8) or float32."""
+    if contrast.dtype == np.uint8:
+        # Whole levels (flat paper): the coverage of each of the 256 levels, looked up.
+        lut = np.divide(_LEVELS, np.float32(depth))
+        return cv2.LUT(contrast, np.minimum(lut, np.float32(1.0), out=lut))
+    alpha = np.divide(contrast, np.float32(depth), dtype=np.float32)
+    return np.minimum(alpha, np.float32(1.0), out=alpha)
 
 
 def _near(mask: np.ndarray) -> np.ndarray:

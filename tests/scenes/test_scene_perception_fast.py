@@ -29,6 +29,7 @@ from curiobot.scenes.perception import (
     COLOR_TOLERANCE,
     _channel_max,
     _components,
+    _coverage,
     _nearest_center,
     _nearest_deviation,
     histogram_percentile,
@@ -357,3 +358,15 @@ def test_a_square_morphology_twice_is_one_by_the_wider_square() -> None:
             assert np.array_equal(
                 cv2.dilate(mask, square, iterations=times), cv2.dilate(mask, wide)
             )
+
+
+def test_coverage_looked_up_per_level_is_the_division() -> None:
+    rng = np.random.default_rng(8)
+    for depth in [12.0, 37.25, 99.9, 173.4, 254.0, *rng.uniform(12, 255, 20).tolist()]:
+        levels = rng.integers(0, 256, (31, 17)).astype(np.uint8)[:, 2:]  # a view, as a box is
+        want = np.minimum(np.divide(levels, np.float32(depth), dtype=np.float32), np.float32(1.0))
+        got = _coverage(levels, depth)
+        assert got.dtype == np.float32 and np.array_equal(got, want)
+        smooth = levels.astype(np.float32) * np.float32(0.97)  # a lit picture's float contrast
+        want = np.minimum(np.divide(smooth, np.float32(depth)), np.float32(1.0))
+        assert np.array_equal(_coverage(smooth, depth), want)
