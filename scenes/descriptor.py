@@ -350,8 +350,9 @@ def _round6(rows: list[tuple[float, ...]]) -> list[list[float]]:
 
     Per value, Python's round costs more than the rest of a descriptor's
     arithmetic. numpy rounds the scaled value, rint(v * 1e6) / 1e6, which is
-    Python's (correctly rounded) result except where v * 1e6 lies within its
-    own rounding error of a half: those few values are rounded by Python.
+    Python's (correctly rounded) result unless v * 1e6 is within its own
+    rounding error of a half: the few values within 1e-3 of one are rounded
+    by Python.
     """
     values = np.array(rows, dtype=np.float64)
     scaled = values * 1e6
