@@ -410,6 +410,7 @@ class _Perceiver:
         self.smooth = self.bg.noise > SMOOTH_NOISE
         self.dent = 0.0
         self.ringing = 0.0
+        self._edge_map: np.ndarray | None = None
 
     def run(self) -> _Found:
         bg = self.bg
@@ -480,8 +481,14 @@ class _Perceiver:
                 values = self.contrast[y0:y1, x0:x1][own]
                 middle = float(np.partition(values, len(values) // 2)[len(values) // 2])
                 margin = RINGING_MARGIN if area >= 2 * MIN_PIXELS else RINGING_SMALL_MARGIN
-                if middle <= margin * ringing and near_strong[y0:y1, x0:x1][own].any():
-                    continue  # as faint as the ringing beside a strong edge: ringing
+                if middle <= margin * ringing:
+                    if near_strong[y0:y1, x0:x1][own].any():
+                        continue  # as faint as the ringing beside a strong edge: ringing
+                    # Beside a weaker edge, ringing is weaker in proportion: a pale
+                    # shape's fringe of the opposite hue, where the JPEG is poorest.
+                    edge = cv2.minMaxLoc(self._edges()[y0:y1, x0:x1], own.view(np.uint8))[1]
+                    if middle <= margin * ringing * edge / STRONG_LEVELS:
+                        continue
             got, tex = self._component(_Roi(self, x0, y0, x1, y1, lab, own, area))
             objects += got
             fg += area
@@ -511,6 +518,17 @@ class _Perceiver:
         ]
         precise = self.ringing == 0 and bg.noise <= PRECISE_NOISE
         return _Found(measured, [], PRECISE_COLOR_TOLERANCE if precise else COLOR_TOLERANCE)
+
+    def _edges(self) -> np.ndarray:
+        """Per pixel, the highest contrast of a shape-sized component within RINGING_REACH.
+
+        Made once, when first asked for (only a ringing picture's faint blobs ask).
+        """
+        if self._edge_map is None:
+            reach = cv2.getStructuringElement(cv2.MORPH_RECT, (2 * RINGING_REACH + 1,) * 2)
+            on_shapes = np.where(self.shapes[self.labels], self.contrast, 0).astype(np.uint8)
+            self._edge_map = cv2.dilate(on_shapes, reach)
+        return self._edge_map
 
     def _specks(self, stats: np.ndarray, ringing: float) -> tuple[int, bool]:
         """How many clearly visible specks the picture has, and whether there are more.

@@ -8,11 +8,14 @@ hundreds of pictures per condition, is `python tests/foreign/sweep.py
 
 from __future__ import annotations
 
+import cv2
 import numpy as np
 import pytest
 import second_drawer
 from foreign_drawer import CONDITIONS, draw, polygon_distance
 from foreign_score import judge
+
+from curiobot.scenes.perception import perceive
 
 #: Pictures per condition in this test, and how many of them must be perfect.
 SCENES = 10
@@ -92,6 +95,38 @@ def test_jpeg_outlines_are_read_from_luma(seed: int) -> None:
     # subsampled color's blocks (trapezoids and parallelograms read as hearts)
     # while traced from the largest channel; luma keeps them sharp.
     assert judge(draw("jpeg", seed)) == []
+
+
+def _pale_shapes_in_a_poor_jpeg(
+    quality: int, seed: int
+) -> tuple[np.ndarray, list[tuple[int, int]]]:
+    """Lavender, light blue and light pink boxes beside a navy square and a red disc,
+    JPEG-compressed; and the pale boxes' centers."""
+    rng = np.random.default_rng(seed)
+    image = np.full((240, 320, 3), 255, np.uint8)
+    cv2.rectangle(image, (20, 20), (70, 70), (90, 30, 20), -1, cv2.LINE_AA)
+    cv2.circle(image, (260, 190), 26, (30, 30, 200), -1, cv2.LINE_AA)
+    centers = [(160, 60), (110, 170), (230, 80)]
+    pale = [(235, 190, 215), (240, 200, 170), (200, 190, 245)]
+    for center, color in zip(centers, pale, strict=True):
+        size = (int(rng.integers(40, 70)), int(rng.integers(25, 45)))
+        box = cv2.boxPoints((center, size, float(rng.uniform(0, 180))))
+        cv2.fillPoly(image, [np.round(box * 16).astype(np.int32)], color, cv2.LINE_AA, shift=4)
+    _, data = cv2.imencode(".jpg", image, [cv2.IMWRITE_JPEG_QUALITY, quality])
+    return cv2.imdecode(data, cv2.IMREAD_COLOR), centers
+
+
+@pytest.mark.parametrize(("quality", "seed"), [(35, 12), (35, 17), (38, 0), (41, 4), (41, 22)])
+def test_a_pale_shapes_jpeg_fringe_is_not_an_object(quality: int, seed: int) -> None:
+    # A pale shape rings in a fringe of the opposite hue (yellowish beside
+    # lavender) 10-20 levels from the paper, where JPEG is poorest: no strong
+    # edge is near, but the fringe is as faint beside the pale edge as the
+    # ringing beside a strong one, in proportion; once 1-3 extra objects.
+    image, centers = _pale_shapes_in_a_poor_jpeg(quality, seed)
+    seen = perceive(image).objects
+    assert len(seen) == 5, [(round(o.x), round(o.y)) for o in seen]
+    for x, y in centers:  # the pale shapes themselves stay
+        assert min(np.hypot(o.x - x, o.y - y) for o in seen) < 3
 
 
 @pytest.mark.parametrize("seed", [16, 103, 152])
