@@ -1,12 +1,13 @@
 """The foreign-picture measurement: how many pictures per condition perception gets perfect.
 
-    python tests/foreign/sweep.py [--drawer first|second] [--scenes N] [--large N]
+    python tests/foreign/sweep.py [--drawer first|second|third] [--scenes N] [--large N]
                                   [--first S] [--show K] [--conditions a,b]
 
 Draws N pictures per condition (seeds S..S+N-1; the 1920 x 1080 condition
-draws --large of them, as each holds 60 objects) with one of two independent
-drawers (foreign_drawer.py, the first; second_drawer.py, written later by
-someone who had seen neither perception nor the first drawer), perceives each,
+draws --large of them, as each holds 60 objects) with one of three independent
+drawers (foreign_drawer.py, the first; second_drawer.py and third_drawer.py,
+each written later by someone who had seen neither perception nor the other
+drawers), perceives each,
 and prints a table of perfect pictures per condition (every object found,
 nothing extra, instances exactly as the drawn colors and classes), with the
 most common problems.
@@ -24,9 +25,10 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 
 import foreign_drawer
 import second_drawer
+import third_drawer
 from foreign_score import judge
 
-DRAWERS = {"first": foreign_drawer, "second": second_drawer}
+DRAWERS = {"first": foreign_drawer, "second": second_drawer, "third": third_drawer}
 
 
 def _kind(problem: str) -> str:

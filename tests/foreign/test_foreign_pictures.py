@@ -1,4 +1,4 @@
-"""Perception on pictures from two independent drawers, per condition.
+"""Perception on pictures from three independent drawers, per condition.
 
 A quick regression guard: SCENES pictures per condition (fewer at 1920 x 1080),
 seeds apart from the ones the sweep script reports on. The full measurement,
@@ -12,6 +12,7 @@ import cv2
 import numpy as np
 import pytest
 import second_drawer
+import third_drawer
 from foreign_drawer import CONDITIONS, draw, polygon_distance
 from foreign_score import judge
 
@@ -52,6 +53,24 @@ def test_condition_of_the_second_drawer(condition: str) -> None:
 def test_large_pictures_of_the_second_drawer() -> None:
     results = {
         seed: judge(second_drawer.draw("large", seed)) for seed in range(FIRST_SEED, FIRST_SEED + 2)
+    }
+    bad = {seed: problems[:3] for seed, problems in results.items() if problems}
+    assert not bad, bad
+
+
+@pytest.mark.parametrize("condition", [c for c in third_drawer.CONDITIONS if c != "large"])
+def test_condition_of_the_third_drawer(condition: str) -> None:
+    results = {
+        seed: judge(third_drawer.draw(condition, seed))
+        for seed in range(FIRST_SEED, FIRST_SEED + SCENES)
+    }
+    bad = {seed: problems[:3] for seed, problems in results.items() if problems}
+    assert SCENES - len(bad) >= PERFECT, bad
+
+
+def test_large_pictures_of_the_third_drawer() -> None:
+    results = {
+        seed: judge(third_drawer.draw("large", seed)) for seed in range(FIRST_SEED, FIRST_SEED + 2)
     }
     bad = {seed: problems[:3] for seed, problems in results.items() if problems}
     assert not bad, bad
