@@ -570,10 +570,11 @@ class _Perceiver:
         RINGING_PERCENTILE of contrast RINGING_FROM..RINGING_REACH px outside
         strong pixels (STRONG_LEVELS), leaving out the bodies of shapes there
         (what of the `seeds` mask survives an opening of 5 x 5 px: ringing
-        is specks and thin bands, without an inside); on a clean picture it
-        is 0. Without that, a shape of medium contrast beside a strong one (a
-        slate hexagon beside a navy one on grey paper) would be taken for
-        ringing as strong as itself, and dropped.
+        is specks and thin bands, without an inside), and the whole of a
+        shape with a body but no strong pixel; on a clean picture it is 0.
+        Without that, a shape of medium contrast beside a strong one (a slate
+        hexagon beside a navy one on grey paper, a pale star's points) would
+        be taken for ringing as strong as itself, and dropped.
         """
         # The contrast is whole levels (uint8): above STRONG_LEVELS - 1 is at least STRONG_LEVELS.
         _, strong = cv2.threshold(self.contrast, STRONG_LEVELS - 1, 1, cv2.THRESH_BINARY)
@@ -591,7 +592,18 @@ class _Perceiver:
         if level >= SEED_LEVELS:
             # Shapes' bodies are seed pixels, above the level: leaving them out can
             # only lower it, so only a level that counts is measured again without them.
-            body = cv2.dilate(cv2.erode(seeds, _KERNEL5), _KERNEL5)
+            inside = cv2.erode(seeds, _KERNEL5)
+            body = cv2.dilate(inside, _KERNEL5)
+            # A shape without strong pixels is left out whole, its thin parts too:
+            # a pale star's points and a moon's tips beside a strong neighbour are
+            # as bright as the shape. (Not so a strong shape's component: JPEG's
+            # ringing beside its edge can join it.)
+            labels = self.labels
+            weak = np.zeros(len(self.shapes), bool)
+            weak[labels[inside.view(bool)]] = True
+            weak[labels[strong.view(bool)]] = False
+            weak[0] = False
+            body = cv2.max(body, weak[labels].view(np.uint8))
             level = self._band_level(cv2.subtract(band, body))
         return (level if level >= SEED_LEVELS else 0.0), near
 

@@ -148,6 +148,14 @@ def test_a_pale_shapes_jpeg_fringe_is_not_an_object(quality: int, seed: int) -> 
         assert min(np.hypot(o.x - x, o.y - y) for o in seen) < 3
 
 
+def test_a_pale_shapes_thin_parts_beside_strong_ones_are_not_ringing() -> None:
+    # An uncompressed picture (the third drawer's gaps, seed 29) whose light
+    # pink star points and moon tips, 3-15 px from yellow and purple shapes,
+    # were 0.5% of the pixels there: they set a "ringing" level of 63, and
+    # all three light pink shapes were dropped as ringing.
+    assert judge(third_drawer.draw("gaps", 29)) == []
+
+
 @pytest.mark.parametrize("seed", [16, 103, 152])
 def test_shapes_of_medium_contrast_beside_strong_ones_are_not_ringing(seed: int) -> None:
     # Grey paper, where a slate shape (contrast about 90) lies within 15 px of
