@@ -40,38 +40,27 @@ def test_large_pictures() -> None:
     assert not bad, bad
 
 
-@pytest.mark.parametrize("condition", [c for c in second_drawer.CONDITIONS if c != "large"])
-def test_condition_of_the_second_drawer(condition: str) -> None:
+#: The drawers written later, blind to perception and to the drawers before them.
+LATER_DRAWERS = {"second": second_drawer, "third": third_drawer}
+
+
+@pytest.mark.parametrize(
+    ("drawer", "condition"),
+    [(d, c) for d, m in LATER_DRAWERS.items() for c in m.CONDITIONS if c != "large"],
+)
+def test_condition_of_a_later_drawer(drawer: str, condition: str) -> None:
+    draw_later = LATER_DRAWERS[drawer].draw
     results = {
-        seed: judge(second_drawer.draw(condition, seed))
-        for seed in range(FIRST_SEED, FIRST_SEED + SCENES)
+        seed: judge(draw_later(condition, seed)) for seed in range(FIRST_SEED, FIRST_SEED + SCENES)
     }
     bad = {seed: problems[:3] for seed, problems in results.items() if problems}
     assert SCENES - len(bad) >= PERFECT, bad
 
 
-def test_large_pictures_of_the_second_drawer() -> None:
-    results = {
-        seed: judge(second_drawer.draw("large", seed)) for seed in range(FIRST_SEED, FIRST_SEED + 2)
-    }
-    bad = {seed: problems[:3] for seed, problems in results.items() if problems}
-    assert not bad, bad
-
-
-@pytest.mark.parametrize("condition", [c for c in third_drawer.CONDITIONS if c != "large"])
-def test_condition_of_the_third_drawer(condition: str) -> None:
-    results = {
-        seed: judge(third_drawer.draw(condition, seed))
-        for seed in range(FIRST_SEED, FIRST_SEED + SCENES)
-    }
-    bad = {seed: problems[:3] for seed, problems in results.items() if problems}
-    assert SCENES - len(bad) >= PERFECT, bad
-
-
-def test_large_pictures_of_the_third_drawer() -> None:
-    results = {
-        seed: judge(third_drawer.draw("large", seed)) for seed in range(FIRST_SEED, FIRST_SEED + 2)
-    }
+@pytest.mark.parametrize("drawer", list(LATER_DRAWERS))
+def test_large_pictures_of_a_later_drawer(drawer: str) -> None:
+    draw_later = LATER_DRAWERS[drawer].draw
+    results = {seed: judge(draw_later("large", seed)) for seed in range(FIRST_SEED, FIRST_SEED + 2)}
     bad = {seed: problems[:3] for seed, problems in results.items() if problems}
     assert not bad, bad
 
