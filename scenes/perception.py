@@ -346,6 +346,7 @@ _KERNEL = np.ones((3, 3), dtype=np.uint8)
 _KERNEL5 = np.ones((5, 5), dtype=np.uint8)
 _CONTACT_KERNEL = np.ones((2 * CONTACT_REACH + 1,) * 2, dtype=np.uint8)
 _LEVELS = np.arange(256, dtype=np.float32)  # every 8-bit level
+_RINGING_KERNEL = np.ones((2 * RINGING_REACH + 1,) * 2, dtype=np.uint8)
 _ROW3 = np.ones((1, 3), dtype=np.uint8)
 
 
@@ -525,9 +526,8 @@ class _Perceiver:
         Made once, when first asked for (only a ringing picture's faint blobs ask).
         """
         if self._edge_map is None:
-            reach = cv2.getStructuringElement(cv2.MORPH_RECT, (2 * RINGING_REACH + 1,) * 2)
             on_shapes = np.where(self.shapes[self.labels], self.contrast, 0).astype(np.uint8)
-            self._edge_map = cv2.dilate(on_shapes, reach)
+            self._edge_map = cv2.dilate(on_shapes, _RINGING_KERNEL)
         return self._edge_map
 
     def _specks(self, stats: np.ndarray, ringing: float) -> tuple[int, bool]:
@@ -552,8 +552,7 @@ class _Perceiver:
                 continue
             if ringing:
                 if near_shapes is None:  # once, and only for a ringing picture's specks
-                    reach = cv2.getStructuringElement(cv2.MORPH_RECT, (2 * RINGING_REACH + 1,) * 2)
-                    near_shapes = cv2.dilate(self.shapes[labels].view(np.uint8), reach)
+                    near_shapes = cv2.dilate(self.shapes[labels].view(np.uint8), _RINGING_KERNEL)
                 if near_shapes[y : y + bh, x : x + bw][own.view(bool)].any():
                     continue
             specks += 1

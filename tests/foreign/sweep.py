@@ -7,10 +7,9 @@ Draws N pictures per condition (seeds S..S+N-1; the 1920 x 1080 condition
 draws --large of them, as each holds 60 objects) with one of three independent
 drawers (foreign_drawer.py, the first; second_drawer.py and third_drawer.py,
 each written later by someone who had seen neither perception nor the other
-drawers), perceives each,
-and prints a table of perfect pictures per condition (every object found,
-nothing extra, instances exactly as the drawn colors and classes), with the
-most common problems.
+drawers), perceives each, and prints a table of perfect pictures per
+condition (every object found, nothing extra, instances exactly as the drawn
+colors and classes), with the most common problems.
 """
 
 from __future__ import annotations

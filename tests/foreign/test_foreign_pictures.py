@@ -73,10 +73,11 @@ def test_the_drawer_draws_what_it_says() -> None:
         assert (a.image == b.image).all() and len(a.objects) >= 8
     big = draw("large", 1)
     assert big.image.shape == (1080, 1920, 3) and len(big.objects) == 60
-    for condition in second_drawer.CONDITIONS:
-        a, b = second_drawer.draw(condition, 3), second_drawer.draw(condition, 3)
-        assert (a.image == b.image).all() and len(a.objects) >= 8
-    assert second_drawer.draw("large", 1).image.shape == (1080, 1920, 3)
+    for later in LATER_DRAWERS.values():
+        for condition in later.CONDITIONS:
+            a, b = later.draw(condition, 3), later.draw(condition, 3)
+            assert (a.image == b.image).all() and len(a.objects) >= 8
+        assert later.draw("large", 1).image.shape == (1080, 1920, 3)
 
 
 @pytest.mark.parametrize("seed", [8, 11, 30, 33, 50, 52, 71, 92])
