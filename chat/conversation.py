@@ -26,8 +26,10 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Protocol
+
+import numpy as np
 
 from curiobot.chat import phrases
 from curiobot.chat.commands import Command, Commands
@@ -38,11 +40,14 @@ from curiobot.chat.messages import (
     RobotLine,
     Summary,
     answer_of,
+    claims_of,
+    target_referent,
 )
 
 if TYPE_CHECKING:
-    from curiobot.chat.repair import Check, Repair
+    from curiobot.chat.repair import Aside, Check, Repair
     from curiobot.core.answer import Answer
+    from curiobot.core.claims import Claim, Scope
     from curiobot.core.knowledge import KnowledgeBase, Update
     from curiobot.core.queries import Query
     from curiobot.core.strategies import Selection
@@ -67,9 +72,10 @@ class ConversationEngine(Protocol):
     @property
     def can_undo(self) -> bool: ...
 
-    def ask(self, *, target: int | None = None) -> Selection | None: ...
+    def ask(self, *, target: int | None = None, avoid: Sequence[int] = ()) -> Selection | None: ...
     def point(self, query: Query) -> Selection | None: ...
     def tell(self, answer: Answer) -> Update: ...
+    def repeat(self, *, if_still_asked: bool = False) -> Selection | None: ...
     def fail(self, outcome: str) -> None: ...
     def undo(self) -> bool: ...
     def forget(self, label: str) -> int: ...
@@ -187,6 +193,11 @@ class _Turn:
     repair: Repair | None = None
     #: Why the robot marked the target in the picture (see QuestionRecord.pointed).
     pointed: str | None = None
+    #: Rows of the checks settled so far, written after the question's own row, so
+    #: that the log follows the turns: the question and its reply, then each check.
+    check_rows: list[QuestionRecord] = field(default_factory=list)
+    #: When the check now pending was asked (its row's time).
+    check_asked_at: float | None = None
 
 
 #: `_respond`'s outcome while the robot asks checks about an answer (chat.repair).
@@ -213,6 +224,7 @@ class Conversation:
         self.policy = policy if policy is not None else Policy()
         self.clock = clock
         self.records: list[QuestionRecord] = []
+        self._question_rows = 0
         self.curve: list[float] = []
         self.quit_requested = False
         self.last_selection: Selection | None = None
@@ -316,6 +328,8 @@ class Conversation:
                     self._fail(turn, reply.text, parse, "unusable")
                     self.say("ack", phrases.GIVE_UP)
                     outcome = "unusable"
+        if outcome == _CHECKING:
+            return self._lines()  # a check asked: the question waits on its reply
         if outcome is not None:
             self._resolved(turn, outcome)
         return self._lines()
@@ -371,21 +385,21 @@ class Conversation:
 
     # ---- inside a step
 
-    def _next(self, reask_target: int | None, *, avoid: tuple[int, ...] = ()) -> None:
+    def _next(
+        self, reask_target: int | None, *, avoid: tuple[int, ...] = (), announce: bool = True
+    ) -> None:
         """Pose the next question (about another object than those in `avoid` if there
         is one), or end the conversation."""
         if self.quit_requested:
             self._finish()
             return
-        # Only /skip avoids objects (core's Engine.ask); other engines are never asked to.
-        selection = (
-            self.engine.ask(avoid=avoid)  # type: ignore[call-arg]
-            if avoid
-            else self.engine.ask(target=reask_target)
-        )
+        selection = self.engine.ask(target=reask_target, avoid=avoid)
         if selection is None and reask_target is not None:
             # No other question about that object (the human reading bars every
-            # wording of a failed question): move on to another.
+            # wording of a failed question): show it, where pointing is on; else
+            # move on to another.
+            if self._point_at(reask_target):
+                return
             selection = self.engine.ask()
         if selection is None:
             if not self._point_at_indescribable():
@@ -393,7 +407,7 @@ class Conversation:
             return
         reask = selection.query.target == reask_target
         self.last_selection = selection
-        if reask:
+        if reask and announce:
             self.say("reask", phrases.REASK)
         self.say("question", selection.query.text)
         self._turn = _Turn(selection, reask, self.clock())
@@ -402,18 +416,45 @@ class Conversation:
         self._turn = None
         self.curve.append(self.engine.kb.percent)
         target = turn.selection.query.target
-        if turn.pointed is not None and outcome != "answered":
+        if outcome == "retracted":
+            self._repeat(turn)  # the reply was taken back: the same question again
+            return
+        if outcome == "redirected" and self._repeat(turn, if_still_asked=True):
+            return  # the reply was about other objects: the same question, if it stands
+        if outcome == "redirected":
+            self.engine.fail(outcome)  # its words no longer fit: other words for the object
+        if turn.pointed is not None and outcome not in ("answered", "redirected"):
             self._point_declined.add(target)  # pointing did not help: never again
         elif outcome == "ambiguous" and self._point_after_which_one(turn):
             return
-        again = outcome == "ambiguous" and self.policy.reask and turn.pointed is None
+        redirected = outcome == "redirected"  # the reply was about other objects: ask again
+        again = (
+            outcome == "ambiguous" and self.policy.reask and turn.pointed is None
+        ) or redirected
         # /skip: "another one, please", not the same object in other words.
         if outcome == "skipped":
             self._skipped.append(target)
         elif outcome == "answered":
             self._skipped.clear()
         avoid = tuple(self._skipped) if outcome == "skipped" else ()
-        self._next(target if again else None, avoid=avoid)
+        self._next(target if again else None, avoid=avoid, announce=not redirected)
+
+    def _repeat(self, turn: _Turn, *, if_still_asked: bool = False) -> bool:
+        """Pose the pending question once more, as it was (its reply was taken back, or
+        was about other objects); with `if_still_asked`, only if its words still fit.
+        False when it was not posed."""
+        if self.quit_requested:
+            self._finish()
+            return True
+        selection = self.engine.repeat(if_still_asked=if_still_asked)
+        if selection is None:
+            if not if_still_asked:
+                self._finish()  # out of questions
+            return not if_still_asked
+        self.last_selection = selection
+        self.say("question", selection.query.text)
+        self._turn = _Turn(selection, True, self.clock(), pointed=turn.pointed)
+        return True
 
     # ---- pointing (Policy.point): the observers draw the mark, the loop asks
 
@@ -451,6 +492,12 @@ class Conversation:
         if not self.policy.point or self._which_one[target] < 2 or self.quit_requested:
             return False
         return self.point(target, turn.selection.query.type, "which_one")
+
+    def _point_at(self, target: int) -> bool:
+        """Point at an object words failed for, unless pointing is off or failed on it."""
+        if not self.policy.point or self.quit_requested or target in self._point_declined:
+            return False
+        return self.point(target, "object", "which_one")
 
     def _point_at_indescribable(self) -> bool:
         """No clear question is left: point at an object no words can name, if any."""
@@ -499,9 +546,11 @@ class Conversation:
             if verdict is not None:
                 return verdict
         if intent == "answer":
-            answer = answer_of(parse, self.engine.kb.features)
-            if not answer.is_empty:
-                return self._answered(turn, text, parse, answer)
+            features = self.engine.kb.features
+            answer = answer_of(parse, features)
+            claims = claims_of(parse, features)
+            if not answer.is_empty or claims or parse.needs_question:
+                return self._answered(turn, text, parse, answer, claims)
         if intent == "clarify":
             self._fail(turn, text, parse, "ambiguous")
             self.say("ack", phrases.AMBIGUOUS_ACK)
@@ -517,22 +566,56 @@ class Conversation:
         if intent == "help":
             self.say("help", phrases.ANSWER_HELP)
             return None
+        if parse.small_talk:
+            # "my favourite colour is blue", "I love hearts": about the person, not the scene
+            self.say("ack", phrases.SMALL_TALK_PERSON if parse.about_person else phrases.SMALL_TALK)
+            self.say("question", query.text)
+            return None
         self.say("hint", phrases.hint_for(text, query.type))
         return None
 
-    def _answered(self, turn: _Turn, text: str, parse: Parse, answer: Answer) -> str:
-        """Teach the engine an answer to the pending question, and say what it taught;
-        first ask about anything doubtful in it (chat.repair), if the policy says so."""
-        if self.policy.confirm and not turn.selection.query.is_verification:
-            from curiobot.chat import repair
+    def _scope(self, turn: _Turn) -> Scope:
+        """The objects a reply to this turn's question may refer to (core.claims.Scope)."""
+        from curiobot.core.claims import Scope, landmarks_of
 
-            target = turn.selection.query.target
-            pending = repair.plan(self.engine.kb, target, answer, parse, text)
-            if pending is not None:
-                turn.repair = pending
-                self.say("check", pending.current.text)
-                return _CHECKING
-        return self._teach(turn, text, parse, answer)
+        query = turn.selection.query
+        target = query.target
+        previous = next(
+            (
+                r.selection.query.target
+                for r in reversed(self.records)
+                if r.outcome == "answered" and r.check is None
+                and r.selection.query.target != target
+            ),
+            None,
+        )  # fmt: skip
+        return Scope(target, previous, landmarks_of(self.engine.kb, query))
+
+    def _answered(
+        self, turn: _Turn, text: str, parse: Parse, answer: Answer, claims: Sequence[Claim] = ()
+    ) -> str | None:
+        """Teach the engine a reply to the pending question, and say what it taught;
+        first ask about anything doubtful in it (chat.repair), if the policy says so."""
+        if not self.policy.confirm or turn.selection.query.is_verification:
+            if answer.is_empty:
+                self.say("hint", phrases.hint_for(text, turn.selection.query.type))
+                return None
+            return self._teach(turn, text, parse, answer)
+        from curiobot.chat import repair
+
+        turn.repair = repair.plan(
+            self.engine.kb, self._scope(turn), answer, parse, text, claims, target_referent(parse)
+        )
+        return self._ask_or_settle(turn)
+
+    def _ask_or_settle(self, turn: _Turn) -> str | None:
+        pending = turn.repair
+        assert pending is not None
+        if pending.checks:
+            turn.check_asked_at = self.clock()
+            self.say("check", pending.current.text)
+            return _CHECKING
+        return self._settled(turn, pending)
 
     def _teach(self, turn: _Turn, text: str, parse: Parse, answer: Answer) -> str:
         update = self.engine.tell(answer)
@@ -550,11 +633,12 @@ class Conversation:
         return "answered"
 
     def _check_reply(self, turn: _Turn, reply: Reply) -> str | None:
-        """A reply to a check (chat.repair): settle it, ask the next, or teach the answer.
+        """A reply to a check (chat.repair): settle it, ask the next, or teach the reply.
 
-        Each settled check is a row of the event log (outcome "confirmed",
-        "denied" or "unclear", and the `check` it settled); the question's own
-        row follows when the answer is taught.
+        Each settled check is a row of the event log (outcome "confirmed" or
+        "denied", and the `check` it settled), written after the question's own
+        row. A denied conflict or hedge withdraws the whole reply; "no, it's
+        green" is then a reply of its own to the question, planned afresh.
         """
         from curiobot.chat import repair
 
@@ -576,71 +660,162 @@ class Conversation:
                     self.say("hint", phrases.line("check_unclear"))
                 return None
             said = "no"  # no clear yes after several tries: learn nothing doubtful
-        self._record(turn, reply.text, parse, "confirmed" if said == "yes" else "denied", check)
+        outcome = "confirmed" if said == "yes" else "denied"
+        self._check_row(turn, reply.text, parse, outcome, check, pending.text)
         pending.checks.pop(0)
         pending.unclear = 0
-        if said == "yes" and label is not None:
-            if check.kind == repair.CONFLICT:
-                assert check.instance is not None and check.known is not None
-                pending.relabels.append((check.feature, check.instance, label, check.known))
+        if said == "yes":
+            if check.kind in (repair.CONFLICT, repair.CORRECTION):
+                assert check.instance is not None
+                old = check.known or ""
+                pending.relabels.append(
+                    (check.feature, check.instance, check.given or "", old, check.about)
+                )
+            elif check.kind == repair.HEDGE:
+                pass  # the labels stand as said
             elif check.feature == "object":
                 pending.object = label
-            else:
+            elif label is not None:
                 pending.features[check.feature] = label
-        else:
-            self._refused(check)
-            if check.kind == repair.CONFLICT:
-                pending.kept.append(check)
-            more = answer_of(parse, self.engine.kb.features)
-            if not more.is_empty:
-                # "no, it's green": that is the answer now, checked like any other.
-                fresh = repair.plan(
-                    self.engine.kb, turn.selection.query.target, more, parse, reply.text
-                )
-                for name, value in (fresh.features if fresh else dict(more.features)).items():
-                    pending.features.setdefault(name, value)
-                if fresh is not None:
-                    pending.checks.extend(fresh.checks)
-        if pending.checks:
-            self.say("check", pending.current.text)
-            return None
-        return self._settled(turn, pending)
+            return self._ask_or_settle(turn)
+        if check.kind in repair.WITHDRAWING:
+            pending.withdrawn = True
+            pending.checks.clear()
+            fresh = self._fresh_reply(turn, reply.text, parse)
+            if fresh is not None:
+                # "no, it's green": that is the reply now, checked like any other (its
+                # question's row holds it; the check's row, the reply it withdrew)
+                turn.repair = fresh
+                return self._ask_or_settle(turn)
+            return self._settled(turn, pending)
+        self._refused(check)
+        return self._ask_or_settle(turn)
+
+    def _fresh_reply(self, turn: _Turn, text: str, parse: Parse) -> Repair | None:
+        """A denial that says what it is instead ("no, it's pink"), as a reply of its own."""
+        from curiobot.chat import repair
+
+        kb = self.engine.kb
+        answer = answer_of(parse, kb.features)
+        target = turn.selection.query.target
+        if all(kb.feature_label(target, f) == label for f, label in answer.features) and (
+            answer.object is None or answer.object == kb.label_of(target)
+        ):
+            return None  # "no, it's pink", as the robot holds: nothing new, ask again
+        return repair.plan(kb, self._scope(turn), answer, parse, text)
 
     def _refused(self, check: Check) -> None:
         from curiobot.chat import repair
 
-        if check.kind == repair.CONFLICT:
-            self.say("ack", phrases.line("check_kept", known=check.known, feature=check.feature))
-        elif check.kind == repair.NEW_WORD:
+        if check.kind == repair.NEW_WORD:
             self.say("ack", phrases.line("check_word_refused", word=check.given))
+        elif check.kind == repair.CORRECTION:
+            self.say("ack", phrases.line("check_correction_refused"))
         else:
             self.say("ack", phrases.line("check_choice_refused"))
 
+    def _retract(self, turn: _Turn, pending: Repair, *, announce: bool = True) -> None:
+        """The person took a reply back: its question row says so, then its checks'."""
+        self._record(turn, pending.text, pending.parse, "retracted")
+        if announce:
+            self.say("ack", phrases.RETRACTED)
+
     def _settled(self, turn: _Turn, pending: Repair) -> str | None:
-        """Every check is settled: relabel what was confirmed, teach the rest."""
+        """Every check is settled: relabel what was confirmed, teach the rest, in one step."""
         turn.repair = None
         kb = self.engine.kb
+        if pending.withdrawn:
+            self._retract(turn, pending)
+            return "retracted"
         answer = pending.answer()
-        if answer.is_empty and not pending.relabels and not pending.kept:
-            # Only a word or a choice, refused: the question still stands.
-            self.say("hint", phrases.hint_for("?", turn.selection.query.type))
+        if not pending.teaches:
+            self._ignored_lines(pending)
+            # Nothing to learn (a word or a choice refused, a correction declined): the
+            # question still stands.
+            self._flush_checks(turn)
+            self.say("question", turn.selection.query.text)
             return None
-        for feature, instance, label, _ in pending.relabels:
-            kb.relabel(feature, instance, label)
-        update = self.engine.tell(answer)
+        from curiobot.chat.repair import object_name
+        from curiobot.core.answer import Answer
+
+        names = {obj: object_name(kb, obj) for *_, obj in pending.relabels if obj is not None}
+        with kb.step():
+            for feature, instance, label, old, about in pending.relabels:
+                if not old and about is not None:
+                    kb.apply(about, Answer.of(**{feature: label}))  # "the last one was green"
+                else:
+                    kb.relabel(feature, instance, label)
+            update = None if answer.is_empty else self.engine.tell(answer)
+            asides = [(aside, self._learn_aside(aside)) for aside in pending.asides]
         self.persist()
-        self._record(turn, pending.text, pending.parse, "answered")
-        for feature, instance, label, old in pending.relabels:
-            n = int(kb.instance_sizes[kb.feature_index(feature)][instance])
-            key = "relabeled_one" if n == 1 else "relabeled_many"
-            self.say("learned", phrases.line(key, feature=feature, label=label, old=old, n=n))
-        if update.learned or not pending.relabels:
+        outcome = "answered" if update is not None else "redirected"
+        self._record(turn, pending.text, pending.parse, outcome)
+        for feature, instance, label, old, about in pending.relabels:
+            if about is None:
+                n = int(kb.instance_sizes[kb.feature_index(feature)][instance])
+                key = "relabeled_one" if n == 1 else "relabeled_many"
+                self.say("learned", phrases.line(key, feature=feature, label=label, old=old, n=n))
+        for about, before in names.items():
+            # One line per object corrected: "the blue rectangle is a grey square now"
+            changed = [(f, k) for f, k, _, _, o in pending.relabels if o == about]
+            touched = np.zeros(kb.m, dtype=bool)
+            for feature, instance in changed:
+                touched |= kb.instances[kb.feature_index(feature)] == instance
+            n = int(touched.sum())
+            now = object_name(kb, about)
+            self._taught.extend(w for w in (kb.label_of(about),) if w and w not in self._taught)
+            after = phrases.with_article(now, True)
+            key = "corrected_one" if n == 1 else "corrected_many"
+            self.say("learned", phrases.line(key, name=before, now=after, n=n))
+        if update is not None and (update.learned or not pending.relabels):
             learned = phrases.Learned.of(update, kb)
+            self._taught.extend(w for w in learned.labels if w not in self._taught)
             self.say("learned", learned.text, learned)
-        for conflict in phrases.conflict_lines(update):
-            self.say("conflict", conflict)
+            for conflict in phrases.conflict_lines(update):
+                self.say("conflict", conflict)
+        for aside, (learned_labels, kept) in asides:
+            if learned_labels:
+                noun = any(f in ("shape", "object") for f, _ in aside.labels)
+                said = phrases.with_article(" ".join(learned_labels), noun)
+                self.say("learned", phrases.line("also_learned", words=aside.words, labels=said))
+            for given, known in kept:
+                self.say(
+                    "conflict",
+                    phrases.line("also_kept", words=aside.words, given=given, known=known),
+                )
+        self._ignored_lines(pending)
         self.knowledge_changed()
-        return "answered"
+        return "answered" if update is not None else "redirected"
+
+    def _learn_aside(self, aside: Aside) -> tuple[list[str], list[tuple[str, str]]]:
+        """Learn what a reply said of another object: the labels learned, and the
+        (given, known) pairs kept because the object holds another label by now."""
+        from curiobot.core.answer import Answer
+
+        kb = self.engine.kb
+        j = kb.index_of(aside.object)
+        fresh: dict[str, str] = {}
+        kept: list[tuple[str, str]] = []
+        learned: list[str] = []
+        for feature, label in aside.labels:
+            if feature == "object":
+                fresh["object"] = label
+                continue
+            known = kb.feature_label_at(kb.feature_index(feature), j)
+            if known is None:
+                fresh[feature] = label
+            elif known != label:
+                kept.append((label, known))
+        if fresh:
+            obj = fresh.pop("object", None)
+            update = kb.apply(aside.object, Answer.of(object=obj, **fresh))
+            learned = [label for feature, label in update.learned]
+            self._taught.extend(w for w in learned if w not in self._taught)
+        return learned, kept
+
+    def _ignored_lines(self, pending: Repair) -> None:
+        for words in dict.fromkeys(pending.ignored):
+            self.say("ack", phrases.line("also_ignored", words=words))
 
     def _verification_reply(self, turn: _Turn, text: str, parse: Parse) -> str | None:
         """A reply to a yes/no verification question ("Is the color of ... red?").
@@ -697,23 +872,64 @@ class Conversation:
         reply: str | None,
         parse: Parse | None,
         outcome: str,
-        check: Check | None = None,
     ) -> None:
+        """The question's own row, then the rows of the checks its reply led to."""
         now = self.clock() if turn.replied_at is None else turn.replied_at
-        record = QuestionRecord(
-            number=len(self.records) + 1,
+        self._emit(self._row(turn, reply, parse, outcome, turn.asked_at, now))
+        self._flush_checks(turn)
+
+    def _check_row(
+        self,
+        turn: _Turn,
+        reply: str,
+        parse: Parse | None,
+        outcome: str,
+        check: Check,
+        answer: str,
+    ) -> None:
+        """Keep a settled check's row until its question's row is written. Its `check`
+        holds the check and the reply it was about (`answer`)."""
+        asked = turn.check_asked_at if turn.check_asked_at is not None else turn.asked_at
+        now = self.clock() if turn.replied_at is None else turn.replied_at
+        row = self._row(turn, reply, parse, outcome, asked, now, check)
+        turn.check_rows.append(replace(row, check={**(row.check or {}), "answer": answer}))
+
+    def _flush_checks(self, turn: _Turn) -> None:
+        for row in turn.check_rows:
+            self._emit(row)
+        turn.check_rows.clear()
+
+    def _row(
+        self,
+        turn: _Turn,
+        reply: str | None,
+        parse: Parse | None,
+        outcome: str,
+        asked_at: float,
+        now: float,
+        check: Check | None = None,
+    ) -> QuestionRecord:
+        return QuestionRecord(
+            number=0,
             selection=turn.selection,
             reask=turn.reask,
             reply=reply,
             parse=parse,
             outcome=outcome,
             knowledge=self.engine.kb.percent,
-            asked_at=turn.asked_at,
-            latency=None if reply is None else now - turn.asked_at,
+            asked_at=asked_at,
+            latency=None if reply is None else now - asked_at,
             semantics=self.engine.reading,
             check=None if check is None else check.to_json(),
             pointed=turn.pointed,
         )
+
+    def _emit(self, record: QuestionRecord) -> None:
+        """Number a row and hand it on: a question's row gets the next number, a check's
+        row the number of the question whose reply it checked (written just before)."""
+        if record.check is None:
+            self._question_rows += 1
+        record = replace(record, number=self._question_rows)
         self.records.append(record)
         for obs in self.observers:
             obs.on_record(record)

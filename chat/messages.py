@@ -20,9 +20,11 @@ from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from curiobot.core.answer import Answer
+    from curiobot.core.claims import Claim, Description, Referent
     from curiobot.core.features import FeatureType
     from curiobot.core.strategies import Selection
     from curiobot.nlu import Parse
+    from curiobot.nlu.parse import Description as Words
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,6 +64,59 @@ def answer_of(parse: Parse, features: Sequence[FeatureType]) -> Answer:
     labels = tuple((name, label) for name, label in parse.features if name in names)
     named = parse.object if parse.color is None or parse.shape is None else None
     return Answer.of(object=named, **dict(labels))
+
+
+def claims_of(parse: Parse, features: Sequence[FeatureType]) -> tuple[Claim, ...]:
+    """What a parse says about referents other than the question's target, as core claims.
+
+    Only the knowledge base's features count, as in `answer_of`; a claim that
+    keeps no label (a size, in a session that does not learn sizes) is left out.
+    """
+    from curiobot.core.answer import Answer
+    from curiobot.core.claims import Claim, Referent
+
+    names = {f.name for f in features}
+    out: list[Claim] = []
+    for claim in parse.claims:
+        labels = {name: label for name, label in claim.features if name in names}
+        named = (
+            claim.object if claim.label("color") is None or claim.label("shape") is None else None
+        )
+        answer = Answer.of(object=named, **labels)
+        if answer.is_empty:
+            continue
+        negated = tuple((k, label) for k, labels_ in claim.negated.groups for label in labels_)
+        referent = Referent(claim.referent, description_of(claim.description))
+        out.append(Claim(referent, answer, negated=negated, hedged=claim.hedged))
+    return tuple(out)
+
+
+def target_referent(parse: Parse) -> Referent:
+    """The target as the reply described it, if it did ("the leftmost circle is blue")."""
+    from curiobot.core.claims import TARGET, Referent
+
+    return Referent(TARGET, description_of(parse.description))
+
+
+def description_of(words: Words | None) -> Description | None:
+    """The core form of a reply's description of an object (nlu.parse.Description)."""
+    from curiobot.core.claims import Description
+
+    if words is None:
+        return None
+    return Description(
+        text=words.text,
+        labels=tuple(words.labels),
+        row=words.row,
+        column=words.column,
+        extreme=words.extreme,
+        rank=words.rank,
+        relation=words.relation,
+        anchor=words.anchor,
+        anchor_labels=tuple(words.anchor_labels),
+        other=words.other,
+        plural=words.plural,
+    )
 
 
 @dataclass(frozen=True, slots=True)

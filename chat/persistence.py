@@ -483,7 +483,8 @@ class EventLog(QuietObserver):
 
     def row(self, record: QuestionRecord) -> dict[str, Any]:
         """A question row: the session id and event first, then the record (docs/event-log.md)."""
-        return {"event": "question", **record.to_json(scores=not self.study)}
+        event = "question" if record.check is None else "check"
+        return {"event": event, **record.to_json(scores=not self.study)}
 
     def on_record(self, record: QuestionRecord) -> None:
         self.write(self.row(record))

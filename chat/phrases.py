@@ -63,6 +63,15 @@ def known_summary(kb: KnowledgeBase) -> str:
     ]
     words = objects + loose
     if not words:
+        preknown = [
+            label
+            for i, f in enumerate(kb.features)
+            for label in f.preknown
+            if any(kb.feature_label_at(i, j) == label for j in range(kb.m))
+        ]
+        if preknown:
+            what = join_words(preknown)
+            return line("known_only_preknown", what=what, percent=percent(kb.percent))
         return line("known_nothing")
     here_labels = {kb.label_of(i) for i in kb.ids}
     here_labels |= {kb.feature_label(i, f.name) for i in kb.ids for f in kb.features}
@@ -219,4 +228,7 @@ ANSWER_HELP = line("answer_help")
 NOTHING_TO_UNDO = line("nothing_to_undo")
 FORGET_USAGE = line("forget_usage")
 VERIFY_DENIED = line("verify_denied")
+RETRACTED = line("retracted")
+SMALL_TALK = line("small_talk")
+SMALL_TALK_PERSON = line("small_talk_person")
 VERIFY_CONFIRMED = line("verify_confirmed")

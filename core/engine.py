@@ -196,12 +196,16 @@ class Engine:
             others = np.flatnonzero(~np.isin(self._index.targets[rows], avoided))
             if len(others):
                 rows, types = rows[others], types[others]
-        cand = self._candidates(rows, types)
         if target is not None:
             # Fewest matches first: the chat re-asks after "which one?".
-            keep = np.flatnonzero(cand.x == cand.x.min())
+            x = self._index.x[rows]
+            keep = np.flatnonzero(x == x.min())
             rows, types = rows[keep], types[keep]
-            cand = self._candidates(rows, types)
+        return self._pose(rows, types)
+
+    def _pose(self, rows: np.ndarray, types: np.ndarray) -> Selection:
+        """Choose among candidate rows by the strategy and its tie-break chain, and pose it."""
+        cand = self._candidates(rows, types)
         scores = check_scores(self._strategy(cand, self._kb), len(cand), self._strategy_name)
         chosen = choose(scores, cand.alpha, cand.seed)
         picks = top_indices(scores, cand.alpha, chosen, self._top)
@@ -304,6 +308,39 @@ class Engine:
                 self._index.mark_failed(pending.row, pending.type_code)
             self._pending = None
         return update
+
+    def repeat(self, *, if_still_asked: bool = False) -> Selection | None:
+        """Pose the pending question once more, as it was: the reply it had was taken
+        back. It counts as a question posed. None, with the question failed, when the
+        run is out of questions.
+
+        With `if_still_asked`, the knowledge has changed since it was asked (the
+        reply corrected another object): it is posed again, scored anew, only if
+        the same words are still a candidate about the same object; else None,
+        and the question stays pending.
+        """
+        pending = self._pending
+        if pending is None:
+            raise KnowledgeError("no question is pending")
+        if self._questions >= self.max_questions:
+            self.fail("retracted")
+            self._stop = "max_questions"
+            return None
+        if not if_still_asked or pending.row == _POINTED:
+            self._questions += 1
+            return pending.selection
+        query = pending.selection.query
+        rows, types = self._index.candidate_rows(target=self._kb.index_of(query.target))
+        same = [
+            k
+            for k in range(len(rows))
+            if int(types[k]) == pending.type_code
+            and self._index.query(int(rows[k]), int(types[k])).text == query.text
+        ]
+        if not same:
+            return None
+        self._pending = None
+        return self._pose(rows[same[:1]], types[same[:1]])
 
     def fail(self, outcome: str) -> None:
         """Mark the pending question failed with an outcome such as "ambiguous"."""

@@ -29,7 +29,8 @@ of objects of the scene (`known_objects`, for batch mode).
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from types import MappingProxyType
 
@@ -541,6 +542,16 @@ class KnowledgeBase:
         if any(g is None for g in given):
             return False
         return compose(self.features, [g or "" for g in given]) == answer.object
+
+    @contextmanager
+    def step(self) -> Iterator[None]:
+        """Make every change inside one undo step: a reply that teaches its target and
+        relabels another object is taken back whole by one `undo`."""
+        depth = len(self._history)
+        try:
+            yield
+        finally:
+            del self._history[depth + 1 :]
 
     @property
     def can_undo(self) -> bool:

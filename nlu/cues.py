@@ -44,6 +44,8 @@ ROLES: tuple[str, ...] = (
     "modifier",
     "relation",
     "meta",
+    "previous",
+    "retraction",
 )
 
 #: Roles whose cues never negate, whatever words they hold: they say how sure
@@ -52,6 +54,26 @@ NON_NEGATING_ROLES = frozenset({"dont_know", "help", "clarify", "quit", "chitcha
 
 #: A "<name>" in a phrase: a word of the class [classes].name ("<num>": a number).
 CLASS_NAME = re.compile(r"<([a-z_]+)>")
+
+
+@dataclass(frozen=True)
+class Referents:
+    """The words that say which object a clause is about ([referents] of cues.toml).
+
+    `relations` maps a relation phrase of a reply to the direction it names
+    ("to the left of" -> "left of", "next to" -> "beside"); the other fields
+    are word lists, used as nlu/referents.py describes.
+    """
+
+    anaphors: frozenset[str] = frozenset()
+    current: frozenset[str] = frozenset()
+    persons: frozenset[str] = frozenset()
+    copulas: frozenset[str] = frozenset()
+    leads: frozenset[str] = frozenset()
+    plurals: frozenset[str] = frozenset()
+    others: frozenset[str] = frozenset()
+    world: frozenset[str] = frozenset()
+    relations: Mapping[str, str] = field(default_factory=dict)
 
 
 @dataclass(frozen=True)
@@ -66,6 +88,7 @@ class CueBook:
     fillers: frozenset[str] = frozenset()  # adverbs that may stand inside any phrase
     negation_words: frozenset[str] = frozenset()  # words that make a cue negate
     negating: frozenset[str] = frozenset()  # phrases that negate without such a word
+    referents: Referents = field(default_factory=lambda: Referents())  # who a clause is about
 
     def of(self, role: str) -> tuple[str, ...]:
         return self.phrases.get(role, ())
@@ -127,6 +150,9 @@ def build_cues(data: Mapping[str, object]) -> CueBook:
     phrases["modifier"] = _list(frames, "modifiers", "frames")
     phrases["relation"] = _list(_section(data, "relations"), "phrases", "relations")
     phrases["meta"] = _list(_section(data, "meta"), "nouns", "meta")
+    referents = _section(data, "referents")
+    phrases["previous"] = _list(referents, "previous", "referents")
+    phrases["retraction"] = _list(referents, "retractions", "referents")
     classes_table = _section(data, "classes")
     classes = {name: _list(classes_table, name, "classes") for name in classes_table}
     norms = _section(data, "norms")
@@ -141,7 +167,30 @@ def build_cues(data: Mapping[str, object]) -> CueBook:
         fillers=frozenset(_list(_section(data, "fillers"), "words", "fillers")),
         negation_words=frozenset(_list(negation, "words", "negation")),
         negating=frozenset(_list(negation, "phrases", "negation")),
+        referents=_referents(referents),
     )
+
+
+def _referents(section: Mapping[str, object]) -> Referents:
+    words = {
+        key: frozenset(_list(section, key, "referents"))
+        for key in (
+            "anaphors",
+            "current",
+            "persons",
+            "copulas",
+            "leads",
+            "plurals",
+            "others",
+            "world",
+        )
+    }
+    table = _section(section, "relations")
+    relations: dict[str, str] = {}
+    for name in table:
+        for phrase in _list(table, name, "referents.relations"):
+            relations[phrase] = name
+    return Referents(**words, relations=MappingProxyType(relations))
 
 
 def load_cues(path: Path | None = None) -> CueBook:

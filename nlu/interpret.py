@@ -55,8 +55,21 @@ from typing import Literal
 
 from curiobot.nlu.cues import CueBook
 from curiobot.nlu.lexicon import Lexicon
-from curiobot.nlu.parse import Expect, Intent, Kind, Labels, Parse, Polarity
+from curiobot.nlu.parse import Claim, Description, Expect, Intent, Kind, Labels, Parse, Polarity
 from curiobot.nlu.pipeline import OPEN_ROLES, Item
+from curiobot.nlu.referents import (
+    NOBODY,
+    TARGET,
+    Order,
+    Place,
+    Referent,
+    decide,
+    order_of,
+    person_start,
+    place_of,
+    read_subject,
+    relations_of,
+)
 from curiobot.nlu.wordlists import ColorNames
 
 #: Roles of cue items that may stand before a yes or a no in its clause ("oh well, yes").
@@ -84,6 +97,8 @@ _LISTING = frozenset({"or", "nor"})
 _DENY = frozenset({"deny"})
 _AFFIRM = frozenset({"affirm"})
 MAX_RUN = 3
+#: Frame words after a new word that make it a color ("a mauve colour", "mauve colored").
+_COLOR_WORDS = frozenset({"color", "colors", "colored"})
 #: Label roles that are not a feature's label: lexicon terms of their own kinds.
 _NOT_FEATURES = frozenset({"choice", "intensifier"})
 
@@ -115,12 +130,20 @@ class Context:
 
     `labels` are all its (kind, label) pairs; `landmarks` the labels of each
     landmark's noun phrase ("the red heart" of "to the right of the red heart"),
-    one tuple per landmark.
+    one tuple per landmark; `place` the part of the scene it names for its
+    target, if any.
     """
 
     labels: frozenset[tuple[str, str]]
     expect: Expect
     landmarks: frozenset[tuple[tuple[str, str], ...]] = frozenset()
+    #: The part of the scene the question names for its target ("in the top left
+    #: corner of the scene": (top, left)), as nlu/referents.py reads places.
+    place: Place | None = None
+    #: The directions its relations name ("right of", "below right of").
+    relations: frozenset[str] = frozenset()
+    #: Its target's order item ("the second ... from the left": (left, 2)), if any.
+    order: Order | None = None
 
     def is_landmark(self, group: tuple[tuple[str, str], ...]) -> bool:
         return group in self.landmarks
@@ -339,6 +362,8 @@ class _Reader:
             for k, it in enumerate(clause)
             if it.kind == "label" and it.role in ("color", "shape", "choice") and not negated[k]
         ]
+        if after is not None and after.kind == "cue" and after.text in _COLOR_WORDS:
+            return self.color(run, head.start) if len(run) <= 2 else None  # "a mauve colour"
         if _is_label(after, "shape") or _is_label(after, "choice"):  # "a puce star"
             if len(run) <= 2 and not any(it.role == "color" for it in labels):
                 return self.color(run, head.start)
@@ -439,51 +464,59 @@ def _group(clause: Sequence[Item], ks: Sequence[int]) -> tuple[tuple[str, str], 
     return tuple((clause[k].role, clause[k].label) for k in ks)
 
 
-def context_of(items: Sequence[Item], expect: Expect) -> Context:
+def context_of(items: Sequence[Item], expect: Expect, book: CueBook) -> Context:
     """The labels a question's text holds, for recognising echoes in its replies."""
     labels = frozenset((it.role, it.label) for it in items if _is_feature(it))
     landmarks: set[tuple[tuple[str, str], ...]] = set()
+    place: Place | None = None
+    relations: set[str] = set()
+    order: Order | None = None
     for clause in split_clauses(items):
+        relations.update(relations_of(clause.items, book))
+        order = order or order_of(clause.items, landmark_marks(clause.items))
         marks = landmark_marks(clause.items)
         for ks in _label_groups(clause.items):
             if all(marks[k] for k in ks):
                 landmarks.add(_group(clause.items, ks))
-    return Context(labels=labels, expect=expect, landmarks=frozenset(landmarks))
+        for k, (item, mark) in enumerate(zip(clause.items, marks, strict=True)):
+            counted = k >= 2 and clause.items[k - 2].text == "from"  # "from the left": an order
+            modifier = not mark and not counted and _is_cue(item, "modifier")
+            found = place_of(item.text) if modifier else None
+            if found is not None:
+                # "at the bottom" "center": each modifier names what the other leaves open
+                row, column = place or (None, None)
+                if found == ("center", "center") and (row or column):
+                    found = (None if row else "center", None if column else "center")
+                place = (row or found[0], column or found[1])
+    return Context(
+        labels=labels,
+        expect=expect,
+        landmarks=frozenset(landmarks),
+        place=place,
+        relations=frozenset(relations),
+        order=order,
+    )
 
 
-#: Verbs after a subject that describe it ("the circle is blue"); not "'s", which
-#: is as often a possessive ("the heart's neighbour").
-_COPULAS = frozenset({"is", "was", "looks", "seems", "are"})
-
-
-def _question_echoes(clause: Sequence[Item], context: Context, expect: Expect) -> list[bool]:
+def _question_echoes(
+    clause: Sequence[Item], context: Context, expect: Expect, asks: bool = False
+) -> list[bool]:
     """Which items of a reply's clause repeat a landmark of the question.
 
     On a label question, a label group equal to a landmark's ("the red heart"
     on a question about the object right of the red heart) names that
-    landmark. On any question, a clause whose subject is a landmark ("and the
-    circle is blue") describes it, up to the next assertion ("the star is
-    above it and it's green" still answers green).
+    landmark, not the target; on any question, so does one asked back ("pink
+    star?"). (A clause whose subject is a landmark, "and the circle is blue",
+    is a claim about that landmark: nlu/referents.py.)
     """
     marks = [False] * len(clause)
-    for n, ks in enumerate(_label_groups(clause)):
-        if not context.is_landmark(_group(clause, ks)):
-            continue
-        if expect in (None, "object"):
+    if expect not in (None, "object") and not asks:
+        return marks
+    for ks in _label_groups(clause):
+        # A whole name ("red heart"), not one word of it: "blue" alone may be the answer.
+        if (len(ks) > 1 or asks) and context.is_landmark(_group(clause, ks)):
             for k in ks:
                 marks[k] = True
-        after = clause[ks[-1] + 1] if ks[-1] + 1 < len(clause) else None
-        leading = all(  # "and the circle is ...", not "the one below the circle is ..."
-            _is_word(it, _JOINERS)
-            or (it.kind == "cue" and it.role in ("frame", "correction", "hedge", "chitchat"))
-            for it in clause[: ks[0]]
-        )
-        if n == 0 and leading and after is not None and after.text in _COPULAS:
-            end = next(
-                (j for j in range(ks[-1] + 1, len(clause)) if _is_cue(clause[j], "assertion")),
-                len(clause),
-            )
-            marks[:end] = [True] * end
     return marks
 
 
@@ -505,6 +538,217 @@ def _polarity(clauses: Sequence[Clause], intent: Intent) -> Polarity:
     return {"deny": "no", "affirm": "yes"}.get(intent)
 
 
+@dataclass
+class _Segment:
+    """What a reply says about one referent, gathered over its clauses."""
+
+    said: list[Said]
+    items: list[Item]  # the items about it (for its cues: hedges, corrections, "or")
+
+
+@dataclass(frozen=True)
+class _ClauseRefs:
+    """Who each item of a clause is about (`refs`), which items only describe a referent
+    (`described`: not claims), and which are under an explicit "this one" (`current`)."""
+
+    refs: list[Referent]
+    described: list[bool]
+    current: list[bool]
+
+
+def _clause_referents(
+    items: Sequence[Item],
+    marks: Sequence[bool],
+    cues: CueBook,
+    chain: Referent,
+    target_named: bool,
+    context: Context | None,
+) -> _ClauseRefs:
+    """Each item's referent in one clause (nlu/referents.py), in passes: the person and
+    the world; the subjects, the first and those after "and"; a phrase naming the
+    previous object anywhere; a landmark's clause handing back to the target."""
+    n = len(items)
+    refs: list[Referent] = [chain] * n
+    described = [False] * n
+    current = [False] * n
+    world = cues.referents.world
+    if any(
+        it.kind == "word" and it.text in world and not m for it, m in zip(items, marks, strict=True)
+    ):
+        # "the moon is so pretty tonight", "the sky is blue today": the world, not the scene
+        return _ClauseRefs([NOBODY] * n, described, current)
+    person = person_start(items, cues)
+    if person is not None:
+        refs[person:] = [NOBODY] * (n - person)
+    # A clause opens with a subject; "and" may open another ("top right is a brown
+    # arrow and the thing under it is a grey oval").
+    starts = [0]
+    starts += [
+        q
+        for q, it in enumerate(items)
+        if q and _is_word(it, _JOINERS) and not _is_cue(items[q - 1], "relation")
+    ]  # not "below and to the right of"
+    ref = chain
+    anchor_back: Referent | None = None  # "there's a heart left of it and it's ...": "it"
+    for start in starts:
+        subject = read_subject(items[start:], marks[start:], cues)
+        if subject is None:
+            continue
+        if start and subject.kind == "anaphor":
+            if refs[start - 1].kind == "none" or anchor_back is not None:
+                ref = anchor_back or TARGET  # "I drive a blue car and that thing is orange"
+                refs[start:] = [ref] * (n - start)
+            continue
+        named = target_named or any(
+            it.kind == "label" and r == TARGET for it, r in zip(items[:start], refs, strict=False)
+        )
+        ref = decide(
+            subject,
+            ref if start else chain,
+            named,
+            context.landmarks if context is not None else frozenset(),
+            context.labels if context is not None else frozenset(),
+            context.place if context is not None else None,
+            context.relations if context is not None else frozenset(),
+            context.order if context is not None else None,
+        )
+        refs[start:] = [ref] * (n - start)
+        a, b = start + subject.start, start + subject.end
+        if ref.kind != "target":
+            described[a:b] = [True] * (b - a)
+        if subject.kind == "current":
+            current[a:] = [True] * (n - a)
+        anchor_back = TARGET if subject.existential else None
+        if person is not None and person >= start:
+            refs[person:] = [NOBODY] * (n - person)
+    for q, item in enumerate(items):
+        if item.kind == "cue" and item.role == "previous" and refs[q].kind != "previous":
+            # "blue and the last one was a square": from the words before the cue on;
+            # "purple for the last one": the whole clause
+            back = q
+            if not (q and items[q - 1].text in ("for", "about", "on")):
+                while back > 0 and items[back - 1].kind != "label":
+                    back -= 1
+            else:
+                back = 0
+            refs[back:] = [Referent("previous")] * (n - back)
+            described[q] = True
+            break
+        if refs[q].kind == "none" and _is_cue(item, "assertion") and item.text.startswith("it"):
+            # "my kid says it's a black pentagon": the object again
+            refs[q:] = [TARGET] * (n - q)
+            break
+        if (
+            refs[q].kind == "landmark"
+            and not described[q]
+            and item.kind == "cue"
+            and item.role == "assertion"
+        ):
+            # "the star is above it and it's green": back to the object asked about
+            refs[q:] = [TARGET] * (n - q)
+            break
+    return _ClauseRefs(refs, described, current)
+
+
+def _explicit_target_wins(
+    segments: dict[Referent, _Segment],
+    described: dict[int, Referent],
+    explicit: set[int],
+) -> None:
+    """A description taken for the target is another object when the reply names the
+    target outright later: "the topmost one is a green oval, this one is a red square"."""
+    target = segments[TARGET]
+    if not explicit or not any(s.position in explicit for s in target.said):
+        return
+    first = min(explicit)
+    for position, ref in sorted(described.items()):
+        if position >= first or ref.description is None:
+            continue
+        moved = [s for s in target.said if s.position in described and s.position < first]
+        other = Referent("other", ref.description)
+        segment = segments.setdefault(other, _Segment([], []))
+        segment.said.extend(s for s in moved if described[s.position] == ref)
+        segment.items.extend(it for it in target.items if described.get(it.start) == ref)
+    target.said[:] = [
+        s for s in target.said if not (s.position in described and s.position < first)
+    ]
+    target.items[:] = [
+        it for it in target.items if not (it.start in described and it.start < first)
+    ]
+    for position in [p for p in described if p < first]:
+        del described[position]
+
+
+def _choose(said: Sequence[Said]) -> tuple[dict[str, Said], dict[str, list[Said]]]:
+    """The labels that stand, last one of each kind winning; and every distinct asserted
+    label of each kind in order (for "red or orange")."""
+    chosen: dict[str, Said] = {}
+    distinct: dict[str, list[Said]] = {}
+    for s in said:
+        if s.negated:
+            if s.kind in chosen and chosen[s.kind].label == s.label:
+                del chosen[s.kind]  # "red, no, definitely not red": taken back
+            distinct[s.kind] = [d for d in distinct.get(s.kind, []) if d.label != s.label]
+            continue
+        chosen[s.kind] = s
+        if s.status == "asserted" and all(d.label != s.label for d in distinct.get(s.kind, [])):
+            distinct.setdefault(s.kind, []).append(s)
+    return chosen, distinct
+
+
+def _features(chosen: dict[str, Said], lexicon: Lexicon) -> tuple[tuple[str, str], ...]:
+    asserted = {k: s for k, s in chosen.items() if s.status == "asserted"}
+    return tuple((k, asserted[k].label) for k in lexicon.features if k in asserted)
+
+
+def _object(chosen: dict[str, Said]) -> str | None:
+    asserted = {k: s for k, s in chosen.items() if s.status == "asserted"}
+    if "color" in asserted and "shape" in asserted:
+        return f"{asserted['color'].label} {asserted['shape'].label}"
+    return asserted["object"].label if "object" in asserted else None
+
+
+def _negated(said: Sequence[Said], kept: set[tuple[str, str]]) -> Labels:
+    return Labels.of((s.kind, s.label) for s in said if s.negated and (s.kind, s.label) not in kept)
+
+
+def has_said_after(said: Sequence[Said], position: int) -> bool:
+    """Whether a label is asserted after a token position (after a correction)."""
+    return any(not s.negated and s.position > position for s in said)
+
+
+def _text_of(items: Sequence[Item]) -> str:
+    return " ".join(it.text for it in items)
+
+
+def _cue_roles(items: Sequence[Item]) -> set[str]:
+    return {it.role for it in items if it.kind == "cue"}
+
+
+def _hedged(items: Sequence[Item]) -> bool:
+    roles = _cue_roles(items)
+    return "hedge" in roles or any(it.hedged for it in items if it.kind == "label")
+
+
+def _claim(ref: Referent, segment: _Segment, lexicon: Lexicon) -> Claim | None:
+    """What the reply says of a referent other than the target, if it says anything."""
+    said = [s for s in segment.said if s.status == "asserted"]
+    chosen, _ = _choose(said)
+    features = _features(chosen, lexicon)
+    obj = _object(chosen)
+    negated = _negated(said, {*features, ("object", obj)})
+    if not features and obj is None and not negated:
+        return None
+    return Claim(
+        referent=ref.kind,
+        features=features,
+        object=obj,
+        description=ref.description,
+        negated=negated,
+        hedged=_hedged(segment.items),
+    )
+
+
 def interpret(
     items: Sequence[Item],
     expect: Expect,
@@ -513,17 +757,23 @@ def interpret(
     colors: ColorNames,
     context: Context | None = None,
 ) -> Parse:
-    """The Parse of one analyzed reply (see the module docstring)."""
+    """The Parse of one analyzed reply (see the module docstring and nlu/referents.py)."""
     clauses = split_clauses(items)
     if not clauses:
         return Parse(intent="none")
     reader = _Reader(colors, expect)
     clarifying = [_is_clarifying(c) for c in clauses]
     last_clarify = max((i for i, c in enumerate(clarifying) if c), default=-1)
-    said: list[Said] = []
+    segments: dict[Referent, _Segment] = {TARGET: _Segment([], [])}
     echoes: list[tuple[str, str]] = []
-    hedged = False
+    or_words: list[int] = []  # token positions of "or", for "red or orange"
+    #: Token positions said of the target as a description named it ("the leftmost
+    #: circle is blue"), with that description; and those under "this one".
+    described_target: dict[int, Referent] = {}
+    explicit: set[int] = set()
+    about_nobody = False
     carried = False  # a negation still open at the end of the clause before
+    chain = TARGET  # the referent a clause without a subject goes on with
     for i, clause in enumerate(clauses):
         if i <= last_clarify:
             continue  # labels there point at an object; they answer nothing
@@ -531,19 +781,44 @@ def interpret(
         for item, mark in zip(clause.items, landmarks, strict=True):
             if mark and _is_feature(item):
                 echoes.append((item.role, item.label))
+        target_named = bool(segments[TARGET].said)
+        found = _clause_referents(clause.items, landmarks, cues, chain, target_named, context)
+        refs, described = found.refs, found.described
+        for k, ref in enumerate(refs):
+            if ref.kind == "target" and ref.description is not None:
+                described_target.setdefault(clause.items[k].start, ref)
+            if found.current[k]:
+                explicit.add(clause.items[k].start)
+            refs[k] = TARGET if ref.kind == "target" else ref
         if context is not None and context.landmarks:
-            repeated = _question_echoes(clause.items, context, expect)
-            for item, mark in zip(clause.items, repeated, strict=True):
-                if mark and not landmarks[clause.items.index(item)] and item.kind == "label":
-                    echoes.append((item.role, item.label))
-            landmarks = [a or b for a, b in zip(landmarks, repeated, strict=True)]
-        kept = [it for it, mark in zip(clause.items, landmarks, strict=True) if not mark]
+            repeated = _question_echoes(clause.items, context, expect, clause.asks)
+            for k, item in enumerate(clause.items):
+                if repeated[k] and refs[k] == TARGET and not landmarks[k]:
+                    if item.kind == "label":
+                        echoes.append((item.role, item.label))
+                    landmarks[k] = True
+        keep = [not (m or d) for m, d in zip(landmarks, described, strict=True)]
+        kept = [it for it, ok in zip(clause.items, keep, strict=True) if ok]
+        kept_refs = [r for r, ok in zip(refs, keep, strict=True) if ok]
+        ref_at = {it.start: r for it, r in zip(kept, kept_refs, strict=True)}
         goes_on = bool(kept) and _is_word(kept[0], _LISTING)
         negated = negation_marks(kept, cues, carried and goes_on)
         carried = bool(negated) and negated[-1]
+        for k, item in enumerate(kept):
+            if _is_cue(item, "retraction"):
+                negated[:k] = [True] * k  # "I said star by mistake": star taken back
+        for item, ref in zip(kept, kept_refs, strict=True):
+            segments.setdefault(ref, _Segment([], [])).items.append(item)
+            if item.kind in ("word", "cue") and item.text == "or":
+                or_words.append(item.start)
         for s in _labels_of(kept, negated, lexicon):
+            ref = ref_at.get(s.position, TARGET)
+            if ref.kind == "none":
+                about_nobody = True
+                continue
             echoed = (
-                context is not None
+                ref == TARGET
+                and context is not None
                 and expect not in (None, "object")
                 and s.kind != "object"
                 and s.kind != expect
@@ -552,58 +827,103 @@ def interpret(
             if echoed and not s.negated:
                 echoes.append((s.kind, s.label))  # the question's own words, repeated
             else:
-                said.append(s)
-        hedged |= any(it.hedged for it in kept if it.kind == "label")
-        said.extend(_open_vocabulary(kept, negated, reader))
-    said.sort(key=lambda s: s.position)
+                segments.setdefault(ref, _Segment([], [])).said.append(s)
+        # Words outside the lexicon name the target only: what a reply says of other
+        # objects is learned from known labels, never from a new word.
+        own = [(it, n) for it, n, r in zip(kept, negated, kept_refs, strict=True) if r == TARGET]
+        if own:
+            segments[TARGET].said.extend(
+                _open_vocabulary([it for it, _ in own], [n for _, n in own], reader)
+            )
+        about_nobody |= any(r.kind == "none" for r in refs)
+        chain = refs[-1] if refs and refs[-1].kind != "none" else TARGET
+        repeated_only = [it for it, ok in zip(clause.items, keep, strict=True) if not ok]
+        if chain == TARGET and repeated_only and not any(it.kind == "label" for it in kept):
+            # "pink star? the thing right of it ...": "it" is the landmark just repeated
+            group = tuple((it.role, it.label) for it in repeated_only if _is_feature(it))
+            if group and context is not None and context.is_landmark(group):
+                chain = Referent("landmark", Description(_text_of(repeated_only), labels=group))
+    _explicit_target_wins(segments, described_target, explicit)
+    target_description = next(
+        (r.description for p, r in sorted(described_target.items()) if r.description), None
+    )
+    target = segments[TARGET]
+    said = sorted(target.said, key=lambda s: s.position)
+    target_items = target.items
 
-    roles = {it.role for it in items if it.kind == "cue"}
-    chosen: dict[str, Said] = {}
-    competing = False
-    for s in said:
-        if s.negated:
-            if s.kind in chosen and chosen[s.kind].label == s.label:
-                del chosen[s.kind]  # "red, no, definitely not red": taken back
+    roles = _cue_roles(target_items)
+    chosen, distinct = _choose(said)
+    taken_back = "correction" in roles or "deny" in roles  # "no, it's red"; "red, no, pink"
+    # How sure the person is, of what stands: "I think it's orangish... no, orange
+    # trapezoid" takes the hedge back with the label.
+    back = max(
+        (it.start for it in target_items if _is_cue(it, "correction") or _is_cue(it, "deny")),
+        default=-1,
+    )
+    standing = (
+        [it for it in target_items if it.start > back]
+        if has_said_after(said, back)
+        else target_items
+    )
+    hedged = _hedged(standing) or "dont_know" in _cue_roles(standing)
+    choice_kinds: dict[str, tuple[str, ...]] = {}
+    unsure = False
+    for kind, labels in distinct.items():
+        if len(labels) < 2 or taken_back:
             continue
-        old = chosen.get(s.kind)
-        if old is not None and old.label != s.label and old.status == "asserted":
-            competing = True
-        chosen[s.kind] = s
-    asserted = {k: s for k, s in chosen.items() if s.status == "asserted"}
-    features = tuple((k, asserted[k].label) for k in lexicon.features if k in asserted)
-    color = asserted["color"].label if "color" in asserted else None
-    shape = asserted["shape"].label if "shape" in asserted else None
-    if color is not None and shape is not None:
-        obj: str | None = f"{color} {shape}"
-    else:
-        obj = asserted["object"].label if "object" in asserted else None
+        first, last = labels[0].position, labels[-1].position
+        if any(first < p < last for p in or_words):
+            before = [it for it in target_items if it.start < first]
+            if any(_is_cue(it, "dont_know") for it in before):
+                unsure = True  # "can't tell if it's red or orange": no answer
+            else:
+                choice_kinds[kind] = tuple(sorted({s.label for s in labels}))  # "red or orange"
+            chosen.pop(kind, None)
+        else:
+            hedged = True  # "red, orange": two answers, neither taken back
+    features = _features(chosen, lexicon)
+    obj = _object(chosen)
     unconfirmed = Labels.of((k, s.label) for k, s in chosen.items() if s.status == "unconfirmed")
     choices = Labels.of(
-        ("shape", c) for s in chosen.values() if s.status == "choice" for c in s.candidates
+        [
+            *(("shape", c) for s in chosen.values() if s.status == "choice" for c in s.candidates),
+            *((kind, c) for kind, options in choice_kinds.items() for c in options),
+        ]
     )
-    kept_labels = {*features, ("object", obj)}
-    negated_labels = Labels.of(
-        (s.kind, s.label) for s in said if s.negated and (s.kind, s.label) not in kept_labels
-    )
+    negated_labels = _negated(said, {*features, ("object", obj)})
+    asserted = {k: s for k, s in chosen.items() if s.status == "asserted"}
     new_words = tuple(
         dict.fromkeys(
             s.label for s in asserted.values() if s.new and (s.kind != "object" or obj == s.label)
         )
     )
+    claims = tuple(
+        claim
+        for ref, segment in segments.items()
+        if ref != TARGET and ref.kind != "none"
+        for claim in [_claim(ref, segment, lexicon)]
+        if claim is not None
+    )
     has_label = obj is not None or bool(features)
-    gives = has_label or bool(unconfirmed) or bool(choices)
+    gives = (
+        has_label
+        or bool(unconfirmed)
+        or bool(choices)
+        or any(c.features or c.object for c in claims)
+    )
     echo_labels = Labels.of(echoes)
+    all_roles = {it.role for it in items if it.kind == "cue"}
 
     intent: Intent
     if last_clarify >= 0 and not gives:
         return Parse(intent="clarify", echoes=echo_labels)
     if gives:
         intent = "answer"
-    elif "quit" in roles:
+    elif "quit" in all_roles:
         intent = "quit"
-    elif "help" in roles:
+    elif "help" in all_roles:
         intent = "help"
-    elif "dont_know" in roles:
+    elif "dont_know" in all_roles or unsure:
         intent = "dont_know"
     elif negated_labels or any(_starts_clause(c, _DENY) for c in clauses):
         intent = "deny"  # "it's not red" rejects without answering; so does "nope"
@@ -623,20 +943,20 @@ def interpret(
             negated=negated_out,
             echoes=echo_labels,
             polarity=polarity if intent in ("affirm", "deny") else None,
+            claims=tuple(c for c in claims if c.negated) if intent == "deny" else (),
+            small_talk=intent == "none" and (about_nobody or "chitchat" in all_roles),
+            about_person=intent == "none" and about_nobody,
         )
-    # The flags describe an answer: how sure the human is, and whether a
-    # label was taken back on the way to it.
-    hedged |= "hedge" in roles or "dont_know" in roles
-    taken_back = "correction" in roles or "deny" in roles  # "no, it's red"; "red, no, pink"
-    hedged |= competing and not taken_back  # "red or orange"
-    hedged |= clauses[-1].asks  # "red?"
+    # The flags describe the answer about the target: how sure the human is, and
+    # whether a label was taken back on the way to it.
+    hedged |= bool(clauses[-1].asks) and has_label  # "red?"
     corrected = taken_back or any(s.negated for s in said)
     return Parse(
         intent=intent,
         features=features,
         object=obj,
-        hedged=hedged,
-        corrected=corrected,
+        hedged=hedged and has_label,
+        corrected=corrected and has_label,
         new_words=new_words,
         rejected=negated_labels.flat(),
         negated=negated_labels,
@@ -644,4 +964,6 @@ def interpret(
         choices=choices,
         echoes=echo_labels,
         polarity=polarity,
+        description=target_description if has_label or choices or unconfirmed else None,
+        claims=claims,
     )

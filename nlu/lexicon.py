@@ -166,14 +166,11 @@ def build_lexicon(data: Mapping[str, object]) -> Lexicon:
             add(many, "shape", canon)
             plurals[many] = form
 
+    irregular: dict[str, str] = {}
     for many, one in table(data, "plurals").items():
         if not isinstance(one, str):
             raise LexiconError(f"lexicon: plurals.{many} must be a string")
-        term = terms.get(normalize_phrase(one))
-        if term is None or term.kind != "shape":
-            raise LexiconError(f"lexicon: plural {many!r} of unknown shape form {one!r}")
-        add(many, "shape", term.label)
-        plurals[normalize_phrase(many)] = normalize_phrase(one)
+        irregular[normalize_phrase(many)] = normalize_phrase(one)
 
     extra: dict[str, frozenset[str]] = {}
     for feature, labels in table(data, "features").items():
@@ -193,11 +190,20 @@ def build_lexicon(data: Mapping[str, object]) -> Lexicon:
             term = terms.get(shape)
             if term is None or term.kind != "shape" or term.label != shape:
                 raise LexiconError(f"lexicon: choice {name!r} lists {shape!r}, not a shape label")
-        if len(shapes_named) < 2:
-            raise LexiconError(f"lexicon: choice {name!r} needs at least two shapes")
+        if not shapes_named:
+            raise LexiconError(f"lexicon: choice {name!r} needs at least one shape")
         choices[canon] = shapes_named
         add(canon, "choice", canon)
         add(plural(canon), "choice", canon)
+        plurals[plural(canon)] = canon
+
+    # Irregular plurals, of shapes and of choices ("rhombi"), once both are known.
+    for many, one in irregular.items():
+        term = terms.get(one)
+        if term is None or term.kind not in ("shape", "choice"):
+            raise LexiconError(f"lexicon: plural {many!r} of unknown shape form {one!r}")
+        add(many, term.kind, term.label)
+        plurals[many] = one
 
     colors = frozenset(t.label for t in terms.values() if t.kind == "color")
     shapes = frozenset(t.label for t in terms.values() if t.kind == "shape")

@@ -88,6 +88,98 @@ class Labels:
 
 NO_LABELS = Labels()
 
+#: Who a claim is about: the question's target, one of the question's landmarks, the
+#: object of the robot's previous question, another object the reply describes, or no
+#: object at all (the person, the weather, the game).
+ReferentKind = Literal["target", "landmark", "previous", "other", "none"]
+REFERENT_KINDS: tuple[ReferentKind, ...] = ("target", "landmark", "previous", "other", "none")
+
+
+@dataclass(frozen=True)
+class Description:
+    """How a reply picks out an object in words: "the trapezoid itself", "the one beside
+    it", "bottom right", "the leftmost circle", "the other circles".
+
+    The parser knows no scene; whoever holds one resolves the description to
+    the objects it may mean (curiobot's core does, with its human reading).
+
+    - `text`: the words as the reply said them (normal forms);
+    - `labels`: the labels the description uses, as (kind, label) pairs ("trapezoid");
+    - `row` and `column`: the part of the scene it names: row "top", "center"
+      or "bottom", column "left", "center" or "right" ("bottom right"; "on the
+      left" names a column only, "in the middle" both centers);
+    - `extreme` and `rank`: the end of the scene it counts from ("left" for
+      "leftmost", rank 1; "the second one from the left", rank 2);
+    - `relation` and `anchor`: a direction from another object ("left of",
+      "right of", "above", "below", "beside", "near") and that object: "target"
+      (the one the clause before was about: "beside it"), "previous", or None
+      when `anchor_labels` describe it ("next to the star");
+    - `other`: it says it is not the object the reply was about ("the other one");
+    - `plural`: it means more than one object ("the other circles", "both").
+    """
+
+    text: str
+    labels: tuple[tuple[str, str], ...] = ()
+    row: str | None = None
+    column: str | None = None
+    extreme: str | None = None
+    rank: int = 1
+    relation: str | None = None
+    anchor: str | None = None
+    anchor_labels: tuple[tuple[str, str], ...] = ()
+    other: bool = False
+    plural: bool = False
+
+    def to_json(self) -> dict[str, object]:
+        return {
+            "text": self.text,
+            "labels": [list(p) for p in self.labels],
+            "row": self.row,
+            "column": self.column,
+            "extreme": self.extreme,
+            "rank": self.rank,
+            "relation": self.relation,
+            "anchor": self.anchor,
+            "anchor_labels": [list(p) for p in self.anchor_labels],
+            "other": self.other,
+            "plural": self.plural,
+        }
+
+
+@dataclass(frozen=True)
+class Claim:
+    """What a reply says about one referent other than the question's target.
+
+    `features` and `object` are labels asserted of it, as in a Parse; `negated`
+    labels it is said not to have ("the last one was green, not blue");
+    `hedged` says the person was not sure. `description` is how the reply
+    named it (None for "previous" and "none").
+    """
+
+    referent: ReferentKind
+    features: tuple[tuple[str, str], ...] = ()
+    object: str | None = None
+    description: Description | None = None
+    negated: Labels = NO_LABELS
+    hedged: bool = False
+
+    def label(self, feature: str) -> str | None:
+        for name, label in self.features:
+            if name == feature:
+                return label
+        return None
+
+    def to_json(self) -> dict[str, object]:
+        given = dict(self.features)
+        doc: dict[str, object] = {"referent": self.referent}
+        doc |= {kind: given.get(kind) for kind in _kinds(given) if kind != OBJECT}
+        return doc | {
+            "object": self.object,
+            "description": None if self.description is None else self.description.to_json(),
+            "negated": self.negated.to_json(),
+            "hedged": self.hedged,
+        }
+
 
 @dataclass(frozen=True)
 class Parse:
@@ -129,10 +221,23 @@ class Parse:
       as "Earlier I learned that this color is blue. Is it red?"; else None.
       A reply can have a polarity and still be an answer ("no, it's blue").
 
+    Who each label is about (SPEC: a reply is a set of claims, each about one
+    referent): the fields above are the claims about the question's target.
+    `description` is how the reply named the target when it did ("the
+    leftmost circle is blue", "bottom left is a black octagon"), for whoever
+    holds the scene to check that it fits. `claims` are what the reply says
+    about other referents: the previous question's object ("no, the last one
+    was green"), a landmark of the question ("the trapezoid itself is
+    orange"), another object it describes ("the one beside it is pink"), or
+    no object (the person: "my favourite colour is blue"). None of them is
+    ever in the target's fields. `small_talk` marks a reply that says nothing
+    of the scene (greetings, thanks, remarks about the game or the person);
+    `about_person` those that talk about the person ("I love hearts").
+
     Flags: `hedged` (the human is not sure), `corrected` (a label was taken
     back on the way to the answer), `too_long` (refused unparsed, intent
-    none). Intent "answer" means the reply gives a label to learn, a word to
-    confirm, or shape candidates to choose from.
+    none). Intent "answer" means the reply gives a label to learn (about any
+    object), a word to confirm, or candidates to choose from.
     """
 
     intent: Intent
@@ -148,6 +253,10 @@ class Parse:
     choices: Labels = NO_LABELS
     echoes: Labels = NO_LABELS
     polarity: Polarity = None
+    description: Description | None = None
+    claims: tuple[Claim, ...] = ()
+    small_talk: bool = False
+    about_person: bool = False
 
     def label(self, feature: str) -> str | None:
         """The label the reply gives for one feature ("color", "size"), or None."""
@@ -191,4 +300,8 @@ class Parse:
             "choices": self.choices.to_json(),
             "echoes": self.echoes.to_json(),
             "polarity": self.polarity,
+            "description": None if self.description is None else self.description.to_json(),
+            "claims": [claim.to_json() for claim in self.claims],
+            "small_talk": self.small_talk,
+            "about_person": self.about_person,
         }

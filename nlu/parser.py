@@ -110,7 +110,7 @@ class Parser:
         cleaned = clean(question)
         found = self._type_word.search(cleaned)
         expect = self._types[found.group(1)] if found else None
-        return context_of(self._analysis(cleaned), expect)
+        return context_of(self._analysis(cleaned), expect, self.cues)
 
 
 _LOCK = threading.Lock()

@@ -57,6 +57,8 @@ _CLAUSE_PUNCT = frozenset(",.;:!?-()[]{}")
 
 #: Cue roles in match priority, after the lexicon's terms (the more specific first).
 _CUE_PRIORITY: tuple[str, ...] = (
+    "previous",
+    "retraction",
     "clarify",
     "dont_know",
     "help",
@@ -100,6 +102,7 @@ class Item:
     fixed: bool = False  # label: repaired from a typo
     new: bool = False  # label: a color name outside the lexicon ("burnt orange")
     near: frozenset[str] = frozenset()  # word: label kinds it is a near miss of ("stay")
+    plural: bool = False  # label: said in the plural ("circles"): more than one object
 
 
 class Pipeline:
@@ -419,6 +422,7 @@ class Pipeline:
                 label=term.label if term is not None else text,
                 hedged=any(ish[start:end]),
                 fixed=any(fixed[start:end]),
+                plural=text in self.lexicon.plurals,
             )
         return Item(kind="cue", start=start, end=end, text=text, role=key)
 

@@ -26,8 +26,10 @@ meant. One answer is then not proof. The policy (`VerifyingEngine`):
 
 Every verification question is posed through the same conversation loop and
 counts as a question posed (and towards the 10 x m cap). The wrapper is an
-engine to the loop: it implements the conversation's engine interface
-(chat.conversation.ConversationEngine) explicitly, wrapping the real engine.
+engine to the loop, in the way gymnasium's `Wrapper` is an environment: it
+overrides what verification changes (ask, tell, fail, point, repeat, undo,
+forget, the question count and the stop reason) and hands every other
+attribute to the wrapped engine, so that nothing the loop needs is missed.
 
 The verification question is core's (`core.verification`): a yes/no
 question about the held label ("Is the color of the circle below the star
@@ -41,8 +43,9 @@ instance and no other.
 from __future__ import annotations
 
 from collections import Counter, deque
+from collections.abc import Sequence
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
     from curiobot.core.answer import Answer
@@ -105,17 +108,12 @@ class VerifyingEngine:
     def stop_reason(self) -> str | None:
         return self._stop or self.engine.stop_reason
 
-    @property
-    def strategy_name(self) -> str:
-        return self.engine.strategy_name
-
-    @property
-    def reading(self) -> str:
-        return self.engine.reading
-
-    @property
-    def can_undo(self) -> bool:
-        return self.engine.can_undo
+    def __getattr__(self, name: str) -> Any:
+        # Only called for attributes the wrapper does not have: the engine's own
+        # (reading, can_undo, indescribable, strategy_name, max_questions, ...).
+        if name.startswith("__") or name == "engine":
+            raise AttributeError(name)
+        return getattr(self.engine, name)
 
     def undo(self) -> bool:
         """Undo the last knowledge update; a pending verification question is dropped."""
@@ -127,18 +125,16 @@ class VerifyingEngine:
         self._pending = None
         return self.engine.forget(label)
 
-    def indescribable(self) -> tuple[int, ...]:
-        return self.engine.indescribable()
-
-    def ask(self, *, target: int | None = None) -> Selection | None:
+    def ask(self, *, target: int | None = None, avoid: Sequence[int] = ()) -> Selection | None:
         if self._pending is not None:
             self.fail("skipped")
         if self.questions >= self.engine.max_questions:
             self._stop = "max_questions"
             return None
-        if target is not None:
-            # A re-ask after "which one?" comes first: the loop announces it as one.
-            return self.engine.ask(target=target)
+        if target is not None or avoid:
+            # A re-ask after "which one?" comes first (the loop announces it as one);
+            # so does /skip's "another object, please".
+            return self.engine.ask(target=target, avoid=avoid)
         while self.queue:
             inst = self.queue[0]
             if self._resolved(inst):
@@ -157,6 +153,26 @@ class VerifyingEngine:
             return selection
         self._stop = None
         return self.engine.ask(target=target)
+
+    def point(self, query: Query) -> Selection | None:
+        """A question about a marked object: the engine's (a pending check is dropped)."""
+        if self._pending is not None:
+            self.fail("skipped")
+        if self.questions >= self.engine.max_questions:
+            self._stop = "max_questions"
+            return None
+        return self.engine.point(query)
+
+    def repeat(self, *, if_still_asked: bool = False) -> Selection | None:
+        """The pending question once more: a verification question counts as posed again."""
+        if self._pending is None:
+            return self.engine.repeat(if_still_asked=if_still_asked)
+        if self.questions >= self.engine.max_questions:
+            self.fail("retracted")
+            self._stop = "max_questions"
+            return None
+        self.posed += 1
+        return self._pending.selection
 
     def tell(self, answer: Answer, *, target: int | None = None) -> Update:
         """Apply an answer: to the real engine, or as a vote on a verified instance."""

@@ -15,6 +15,10 @@ settings are the differences between its uses:
   the conversation's own limit on unusable replies ends the question (batch);
 - `delay`: seconds before each reply, a pace a viewer can follow (the demo).
 
+A check the robot asks before it learns ("You don't sound sure: is it a
+brown moon?", "Do you mean a parallelogram or a square?") gets the answer to
+the question again, which the robot reads as a yes, a no or a choice.
+
 It keeps every reply it gave (`replies`) and counts the replies about no
 object at all (`no_match`, a disagreement between core and the oracle).
 """
@@ -59,6 +63,11 @@ class SimulatedHuman:
     def observe(self, line: RobotLine) -> None:
         if line.kind == "question":
             self.question = line.text
+            self._tried = 0
+        elif line.kind == "check":
+            # "You don't sound sure: is it a brown moon?", "Do you mean a parallelogram or
+            # a square?": the oracle answers the question again, and the robot reads
+            # that as a yes, a no or a choice (chat.repair.verdict).
             self._tried = 0
 
     def act(self) -> Reply | None:

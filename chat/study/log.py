@@ -24,11 +24,13 @@ if TYPE_CHECKING:
     from curiobot.chat.conversation import Conversation
     from curiobot.chat.messages import Summary
 
-#: The `event` of each kind of row.
+#: The `event` of each kind of row: a question posed, a check the robot asked about a
+#: reply before it learned from it (after its question's row), a session's start, its end.
 QUESTION = "question"
+CHECK = "check"
 SESSION_START = "session_start"
 SESSION_END = "session_end"
-EVENTS: tuple[str, ...] = (QUESTION, SESSION_START, SESSION_END)
+EVENTS: tuple[str, ...] = (QUESTION, CHECK, SESSION_START, SESSION_END)
 
 #: Every outcome a question row can have (chat.conversation writes them).
 OUTCOMES: tuple[str, ...] = (
@@ -39,7 +41,11 @@ OUTCOMES: tuple[str, ...] = (
     "skipped",
     "withdrawn",
     "quit",
+    "retracted",
+    "redirected",
 )
+#: The outcomes of a check row.
+CHECK_OUTCOMES: tuple[str, ...] = ("confirmed", "denied")
 #: Outcomes that count as a failure of the question (messages.Summary.failed).
 FAILURES: frozenset[str] = frozenset({"ambiguous", "dont_know", "skipped", "unusable"})
 

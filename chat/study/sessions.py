@@ -24,7 +24,7 @@ from statistics import mean, median
 from typing import Any
 
 from curiobot.chat.errors import UsageError
-from curiobot.chat.study.log import EVENTS, FAILURES, QUESTION, SESSION_END, SESSION_START
+from curiobot.chat.study.log import CHECK, EVENTS, FAILURES, QUESTION, SESSION_END, SESSION_START
 
 #: A log file bigger than this is not one study's sessions.
 MAX_LOG_BYTES = 500_000_000
@@ -253,7 +253,7 @@ def _checked(row: Any, path: Path, number: int) -> dict[str, Any]:
     if event not in EVENTS:
         raise UsageError(f"{where} has an unknown event {str(event)[:40]!r}")
     try:
-        if event == QUESTION:
+        if event in (QUESTION, CHECK):
             QuestionRow.from_row(row)
         elif event == SESSION_END and not isinstance(row.get("summary"), dict):
             raise TypeError("no summary")

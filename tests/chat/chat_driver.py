@@ -22,6 +22,17 @@ TIMEOUT = 60.0
 QUESTION = "What is the"
 
 
+#: The robot's hints after a reply to a check it could not read: the check stands.
+CHECK_HINTS = ("Please answer yes or no.", "Please tell me which one: ")
+
+
+def is_check(line: str) -> bool:
+    """Whether a robot line is a check it asks before it learns ("You don't sound sure:
+    is it a brown moon?", "Do you mean a parallelogram or a square?"), a question that
+    is not one of its "What is the ...?" questions, or its hint that the check stands."""
+    return (line.endswith("?") and not line.startswith(QUESTION)) or line.startswith(CHECK_HINTS)
+
+
 def curiobot() -> list[str]:
     """The installed console script (the one CI installs), else `python -m`."""
     script = Path(sys.executable).with_name("curiobot")
@@ -107,6 +118,17 @@ class PipedChat:
 
     def question(self, timeout: float = TIMEOUT) -> str:
         return self.until(lambda s: s.startswith(QUESTION), timeout)
+
+    def teach(self, reply: Callable[[], str], timeout: float = TIMEOUT) -> str:
+        """Send `reply()` and read until the robot says what it learned; a check it asks
+        first (a hedge to confirm) gets `reply()` again, as a person repeats an answer.
+        The "Learned: " line."""
+        self.send(reply())
+        while True:
+            line = self.until(lambda s: s.startswith("Learned: ") or is_check(s), timeout)
+            if line.startswith("Learned: "):
+                return line
+            self.send(reply())
 
     def send(self, text: str | bytes) -> None:
         assert self.proc.stdin is not None

@@ -43,8 +43,8 @@ def _teach(tmp_path: Path, scene: str, kb: Path, answers: int) -> list[str]:
     oracle = Oracle(load_bundled(scene), np.random.default_rng(1))
     chat = PipedChat(["chat", "--scene", scene, "--kb", str(kb)], tmp_path, chat_env(tmp_path))
     for _ in range(answers):
-        chat.send(oracle.answer(chat.question()).text)
-        chat.until(lambda s: s.startswith("Learned: "))
+        question = chat.question()
+        chat.teach(lambda q=question: oracle.answer(q).text)
     code, err = chat.finish()
     assert code == 0, err
     return chat.lines
@@ -203,7 +203,8 @@ def test_sigint_while_waiting_for_a_piped_reply_saves_and_exits_130(tmp_path: Pa
     kb = tmp_path / "kb.json"
     oracle = Oracle(load_bundled("scene12"), np.random.default_rng(2))
     chat = PipedChat(["chat", "--kb", str(kb)], tmp_path, chat_env(tmp_path))
-    chat.send(oracle.answer(chat.question()).text)
+    first = chat.question()
+    chat.teach(lambda: oracle.answer(first).text)
     chat.question()
     saved = json.loads(kb.read_text())
     chat.proc.send_signal(signal.SIGINT)

@@ -17,7 +17,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from chat_driver import QUESTION, PipedChat, chat_env, run_curiobot
+from chat_driver import QUESTION, PipedChat, chat_env, is_check, run_curiobot
 
 from curiobot.chat.sim.oracle import Oracle
 from curiobot.chat.sim.readers import DEFAULT_PANEL
@@ -43,6 +43,9 @@ def _converse(chat: PipedChat, oracle: Oracle, limit: int) -> tuple[list[str], l
             questions.append(line)
             replies.append(reply)
             chat.send(reply)
+        elif is_check(line):
+            # "You don't sound sure: is it ...?" after a hedged answer: the same answer again
+            chat.send(oracle.answer(questions[-1]).text)
     return questions, replies
 
 
@@ -78,10 +81,18 @@ def test_piped_conversation_learns_every_label_correctly(
     ]
     assert len(set(replies)) > len(replies) // 2
     assert len({r.split()[0].lower() for r in replies}) >= 3  # not one template
-    # The log has one row per question, in order, all answered.
-    rows = [json.loads(line) for line in log_path.read_text().splitlines()]
+    # The log has one row per question, in order, all answered; a hedged answer's
+    # confirmation follows its question's row.
+    every = [json.loads(line) for line in log_path.read_text().splitlines()]
+    rows = [r for r in every if "check" not in r]
     assert [r["question"] for r in rows] == questions
     assert {r["outcome"] for r in rows} == {"answered"}
+    checks = [r for r in every if "check" in r]
+    assert {r["check"]["kind"] for r in checks} <= {"hedge"}
+    assert {r["outcome"] for r in checks} <= {"confirmed"}
+    for k, r in enumerate(every):
+        if "check" in r:
+            assert every[k - 1]["question"] == r["question"]  # right after what it checks
     assert rows[-1]["knowledge"] == 100.0
     assert all(r["latency"] is not None and r["latency"] >= 0 for r in rows)
 
@@ -126,7 +137,7 @@ def test_the_human_reading_stops_and_says_so_when_no_clear_question_is_left(
     assert len(stop) == 1 and "objects" in stop[0]
     assert all(oracle.read(q).agreed is not None for q in questions)
     rows = [json.loads(line) for line in log_path.read_text().splitlines()]
-    assert {r["outcome"] for r in rows} == {"answered"}
+    assert {r["outcome"] for r in rows if "check" not in r} == {"answered"}
     assert {r["semantics"] for r in rows} == {"human"} and {r["matches"] for r in rows} == {1}
 
 
@@ -146,15 +157,15 @@ def test_piped_replies_the_robot_cannot_use_get_help_and_the_question_stands(
     notice = chat.next_line()
     assert notice is not None and "too long" in notice
     # The question still stands: a real answer is taken.
-    chat.send(oracle.answer(first).text)
-    learned = chat.next_line()
-    assert learned is not None and learned.startswith("Learned: ")
+    chat.teach(lambda: oracle.answer(first).text)
 
     second = chat.question()
-    for bad in ("hello there", "\x1b[31m\x07\x01"):
-        chat.send(bad)
-        hint = chat.next_line()
-        assert hint is not None and hint.startswith(("Sorry", "Please")), hint
+    chat.send("hello there")  # small talk gets a word back, and the question again
+    assert chat.next_line() == "Back to the scene:"
+    assert chat.next_line() == second
+    chat.send("\x1b[31m\x07\x01")
+    hint = chat.next_line()
+    assert hint is not None and hint.startswith(("Sorry", "Please")), hint
     # The third reply it cannot use makes it move on to another question.
     chat.send("asdfgh jkl")
     chat.until(lambda s: s == "Let's try another question.")
@@ -201,9 +212,11 @@ def test_under_the_human_reading_which_one_bars_every_question_about_that_object
     assert "Let me put that another way." not in chat.lines
     rows = [json.loads(line) for line in log.read_text().splitlines()]
     assert [r["outcome"] for r in rows] == ["ambiguous", "dont_know", "quit"]
-    # Each failed question bars its object, whatever the wording, until something is learned.
-    assert len({r["target"] for r in rows}) == 3
-    assert not any(r["reask"] for r in rows)
+    # A failed question bars its object, whatever the wording, until something is
+    # learned: with no other words for it, the robot marks it in the picture instead.
+    assert rows[1]["target"] == rows[0]["target"] and rows[1]["pointed"] == "which_one"
+    assert rows[2]["target"] not in (rows[0]["target"], rows[1]["target"])
+    assert not any(r["reask"] for r in (rows[0], rows[2]))
 
 
 def test_commands_in_piped_mode(tmp_path: Path) -> None:

@@ -69,9 +69,10 @@ def test_loop_commands_in_a_session(tmp_path: Path) -> None:
 def test_knows_empty_means_only_white_and_black(tmp_path: Path) -> None:
     lines, _, _ = _run([], tmp_path, knows="")
     assert lines[0].startswith("Scene image: ")  # a pipe shows no drawing, but its path
+    # It knows black from the start, and this scene has a black object: it says so.
     assert lines[1] == (
-        "I don't know the name of anything in this scene yet: "
-        "every color and shape here is new to me."
+        "I don't know the name of anything in this scene yet, apart from black: "
+        "every other color and every shape here is new to me (knowledge 3%)."
     )
 
 
@@ -88,7 +89,8 @@ def test_max_level_1_asks_only_level_1_questions(tmp_path: Path) -> None:
 
 def test_no_reask_moves_on_after_which_one(tmp_path: Path) -> None:
     # The paper reading can rephrase a question about the same object; the human
-    # reading bars every question about it, so there the chat moves on either way.
+    # reading bars every question about it, so there the chat marks the object in
+    # the picture instead (without re-asking, it moves on either way).
     _, _, reasked = _run(["which one?", "/quit"], tmp_path, semantics="paper")
     _, _, moved_on = _run(["which one?", "/quit"], tmp_path, reask=False, semantics="paper")
     _, _, human = _run(["which one?", "/quit"], tmp_path)
@@ -97,8 +99,8 @@ def test_no_reask_moves_on_after_which_one(tmp_path: Path) -> None:
         and reasked[1].selection.query.target == reasked[0].selection.query.target
     )
     assert moved_on[1].reask is False
-    assert human[1].reask is False
-    assert human[1].selection.query.target != human[0].selection.query.target
+    assert human[1].pointed == "which_one"
+    assert human[1].selection.query.target == human[0].selection.query.target
 
 
 def test_study_mode_log_rows(tmp_path: Path) -> None:

@@ -77,8 +77,10 @@ def test_pointing_names_the_objects_no_clear_question_can() -> None:
     assert [r.selection.query.target for r in pointed] == human.marked
     assert all(r.selection.query.text == "What is the label of the object I marked?"
                for r in pointed)  # fmt: skip
-    # Each pointed question is a question posed, and the summary counts them.
-    assert with_pointing.summary.questions == len(with_pointing.records)
+    # Each pointed question is a question posed, and the summary counts them (the rows
+    # of checks, a hedged answer's confirmation, are no questions).
+    asked = [r for r in with_pointing.records if r.check is None]
+    assert with_pointing.summary.questions == len(asked)
     assert with_pointing.summary.pointed == len(pointed)
     kb = with_pointing.engine.kb
     to_truth = match_truth(perceive(render(truth)), truth)

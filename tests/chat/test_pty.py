@@ -66,6 +66,15 @@ def _next_question(child: pexpect.spawn) -> str:
     return match.group(0)
 
 
+def _teach(child: pexpect.spawn, oracle: Oracle, question: str) -> None:
+    """Answer a question until the robot says what it learned; a hedged answer's
+    confirmation ("You don't sound sure: is it ...?") gets the answer again."""
+    child.sendline(oracle.answer(question).text)
+    while child.expect(["Learned: ", "You don't sound sure"]) == 1:
+        child.expect("you ›")
+        child.sendline(oracle.answer(question).text)
+
+
 @pytest.fixture
 def oracle() -> Oracle:
     return Oracle(load_bundled("scene12"), np.random.default_rng(7))
@@ -77,9 +86,7 @@ def test_keyboard_chat_answers_then_ctrl_c_saves_and_exits_0(
     kb, log = tmp_path / "kb.json", tmp_path / "log.jsonl"
     child = _spawn(["chat", "--kb", str(kb), "--log", str(log)], tmp_path, tmp_path / "state")
     for _ in range(2):
-        question = _next_question(child)
-        child.sendline(oracle.answer(question).text)
-        child.expect("Learned: ")
+        _teach(child, oracle, _next_question(child))
     child.expect("you ›")
     child.sendcontrol("c")
     child.expect(pexpect.EOF)
@@ -119,9 +126,7 @@ def test_resume_after_ctrl_c_loses_nothing(tmp_path: Path, oracle: Oracle) -> No
     kb, log = tmp_path / "kb.json", tmp_path / "log.jsonl"
     child = _spawn(["chat", "--kb", str(kb), "--log", str(log)], tmp_path, tmp_path / "state")
     for _ in range(3):
-        question = _next_question(child)
-        child.sendline(oracle.answer(question).text)
-        child.expect("Learned: ")
+        _teach(child, oracle, _next_question(child))
     _next_question(child)
     child.sendcontrol("c")
     child.expect(pexpect.EOF)

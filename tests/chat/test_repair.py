@@ -142,13 +142,27 @@ def test_a_confirmed_conflict_relabels_the_instance() -> None:
 
 
 @pytest.mark.parametrize("reply", ["no", "no, it is pink, sorry"])
-def test_a_denied_conflict_keeps_the_old_label_and_learns_only_the_rest(reply: str) -> None:
+def test_a_denied_conflict_withdraws_the_whole_reply(reply: str) -> None:
+    """ "That's the red pentagon" about a pink object, then "no": the reply was about
+    another object, so nothing in it is learned, and the question is asked again."""
     talk = _pink_conflict()
+    before = talk.engine.questions
     lines = talk.say(reply)
-    assert lines[0] == "OK, I keep pink for this color."
-    assert lines[1] == "Learned: pink pentagon."
+    assert lines == ["OK, I'll leave that answer out.", CENTER_RIGHT]
     known = _known(talk.kb)
-    assert "red pentagon" not in known and "pink pentagon" in known and "pink star" in known
+    assert "pentagon" not in known and "pink pentagon" not in known and "red pentagon" not in known
+    assert talk.conversation.pending is not None
+    assert talk.conversation.pending.query.text == CENTER_RIGHT
+    assert talk.engine.questions == before + 1  # asked again: a question posed
+    outcomes = [r.outcome for r in talk.log.records[-2:]]
+    assert outcomes == ["retracted", "denied"]  # the question's row, then its check's
+
+
+def test_a_denial_that_answers_anew_is_taken_as_the_answer() -> None:
+    talk = _pink_conflict()
+    lines = talk.say("no, it's a pink pentagon")
+    assert lines[0] == "Learned: pink pentagon."
+    assert "pink pentagon" in _known(talk.kb) and "red pentagon" not in _known(talk.kb)
 
 
 def test_no_blend_is_said_or_learned_on_a_conflict() -> None:
@@ -164,14 +178,15 @@ def test_an_unclear_reply_to_a_check_asks_again_then_keeps_the_old_label() -> No
     assert talk.say("hmm") == ["Please answer yes or no."]
     assert talk.say("the weather is nice") == ["Please answer yes or no."]
     lines = talk.say("what?")
-    assert lines[0] == "OK, I keep pink for this color."
-    assert "red pentagon" not in _known(talk.kb) and "pink pentagon" in _known(talk.kb)
+    assert lines[0] == "OK, I'll leave that answer out."  # no clear yes: nothing learned
+    assert "red pentagon" not in _known(talk.kb) and "pink pentagon" not in _known(talk.kb)
 
 
 def test_confirmation_rows_in_the_event_log() -> None:
     talk = _pink_conflict()
     talk.say("yes")
-    confirm, answered = talk.log.records[-2:]
+    # In the order of the turns: the question and its reply, then the check and its.
+    answered, confirm = talk.log.records[-2:]
     doc = confirm.to_json()
     assert doc["outcome"] == "confirmed" and doc["reply"] == "yes"
     assert doc["question"] == CENTER_RIGHT
@@ -181,6 +196,7 @@ def test_confirmation_rows_in_the_event_log() -> None:
         "feature": "color",
         "known": "pink",
         "given": "red",
+        "answer": "that's the red pentagon again",  # the reply the check was about
     }
     assert answered.outcome == "answered" and "check" not in answered.to_json()
     assert answered.reply == "that's the red pentagon again"
@@ -208,7 +224,7 @@ def test_a_new_color_word_is_asked_once_and_learned_on_yes() -> None:
     assert "blorange" not in _known(talk.kb) and "octagon" not in _known(talk.kb)
     lines = talk.say("yes")
     assert lines[0] == "Learned: blorange octagon. I also know the color of 1 other object now."
-    assert talk.log.records[-2].to_json()["check"]["kind"] == "new_word"
+    assert talk.log.records[-1].to_json()["check"]["kind"] == "new_word"
 
 
 def test_a_new_word_refused_is_not_learned() -> None:
@@ -222,11 +238,19 @@ def test_a_new_word_refused_is_not_learned() -> None:
 
 def test_a_name_that_fits_two_shapes_asks_which() -> None:
     talk = _Talk(_kb())
-    assert talk.say("a red diamond") == ["Do you mean a parallelogram or a square?"]
-    assert talk.say("hmm") == ["Please tell me which one: parallelogram or square."]
-    lines = talk.say("the square")
-    assert lines[0].startswith("Learned: red square.")
-    assert talk.log.records[-2].to_json()["check"]["choices"] == ["parallelogram", "square"]
+    # The octagon looks more like a square than a slanted parallelogram: named first.
+    assert talk.say("a red diamond") == ["Do you mean a square or a parallelogram?"]
+    assert talk.say("hmm") == ["Please tell me which one: square or parallelogram."]
+    lines = talk.say("the parallelogram")
+    assert lines[0].startswith("Learned: red parallelogram.")  # the person decides
+    assert talk.log.records[-1].to_json()["check"]["choices"] == ["square", "parallelogram"]
+
+
+def test_a_word_near_a_shape_asks_before_it_is_learned() -> None:
+    talk = _Talk(_kb())
+    assert talk.say("a red X") == ["Do you mean a cross?"]
+    assert "x" not in _known(talk.kb)
+    assert talk.say("yes")[0].startswith("Learned: red cross.")
 
 
 def test_a_real_color_name_is_learned_without_asking() -> None:

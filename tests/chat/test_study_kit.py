@@ -13,19 +13,20 @@ computed here.
 from __future__ import annotations
 
 import csv
+import itertools
 import json
 import re
 from pathlib import Path
 
 import numpy as np
 import pytest
-from chat_driver import QUESTION, PipedChat, chat_env, run_curiobot
+from chat_driver import QUESTION, PipedChat, chat_env, is_check, run_curiobot
 from scipy.stats import mannwhitneyu, wilcoxon
 
 from curiobot.chat.cli import main
 from curiobot.chat.sim.oracle import Oracle
 from curiobot.chat.sim.readers import DEFAULT_PANEL
-from curiobot.chat.study.log import END_KEYS, INTRO_KEYS, OUTCOMES, START_KEYS
+from curiobot.chat.study.log import CHECK_OUTCOMES, END_KEYS, INTRO_KEYS, OUTCOMES, START_KEYS
 from curiobot.scenes.bundled import load_bundled
 
 DOCS = Path(__file__).resolve().parents[2] / "docs"
@@ -50,11 +51,15 @@ def _session(tmp_path: Path, study: Path, participant: str, condition: str, seed
     assert "Welcome, and thank you for taking part." in chat.lines
     chat.send("")
     asked = 0
+    question = ""
     while (line := chat.next_line()) is not None:
         if line.startswith(QUESTION):
             asked += 1
             assert asked < 60
+            question = line
             chat.send(oracle.answer(line).text)
+        elif is_check(line):  # a hedged answer's confirmation: the answer again
+            chat.send(oracle.answer(question).text)
     code, err = chat.finish()
     assert code == 0, err
     return asked
@@ -79,7 +84,12 @@ def test_mock_study_writes_one_log_per_session(
     assert len(files) == 6
     for path in files:
         rows = [json.loads(line) for line in path.read_text().splitlines()]
-        start, *questions, end = rows
+        start, *middle, end = rows
+        questions = [r for r in middle if r["event"] == "question"]
+        assert {r["event"] for r in middle} <= {"question", "check"}
+        for before, row in itertools.pairwise(middle):
+            if row["event"] == "check":  # right after the question whose reply it checked
+                assert row["n"] == before["n"] and row["question"] == before["question"]
         assert len({r["session"] for r in rows}) == 1
         assert start["event"] == "session_start" and end["event"] == "session_end"
         assert path.name.startswith(f"{start['participant']}_{start['condition']}_")
@@ -277,7 +287,10 @@ def every_outcome(tmp_path_factory: pytest.TempPathFactory) -> list[dict[str, ob
     log = tmp / "log.jsonl"
     (tmp / "intro.txt").write_text(INTRO)
     replies = ["", "which one?", "red circle", "/undo", "red circle", "/forget red",
-               "hello", "hello", "hello", "no idea", "/skip", "/quit"]  # fmt: skip
+               "hello", "hello", "hello", "no idea", "/skip",
+               "I think it's a blue star", "no",  # an unsure answer, taken back: retracted
+               "no, the last one was green", "yes",  # about the previous object: redirected
+               "/quit"]  # fmt: skip
     args = ["chat", "--scene", "scene12", "--study", "--participant", "P9", "--condition",
             "A", "--intro", str(tmp / "intro.txt"), "--log", str(log)]  # fmt: skip
     stdin = "".join(r + "\n" for r in replies).encode()
@@ -328,9 +341,12 @@ def test_the_log_schema_documents_every_key_and_outcome(
     outcomes = {r["outcome"] for r in every_outcome if r["event"] == "question"}
     assert outcomes == set(OUTCOMES)  # the session met every outcome the code writes
     assert set(OUTCOMES) <= documented
-    assert {"question", "session_start", "session_end"} <= documented
-    assert all("session" in r and r["event"] == "question" for r in plain)
-    assert not any(r["event"] != "question" for r in plain)  # start/end rows: study only
+    checks = [r for r in every_outcome if r["event"] == "check"]
+    assert {r["outcome"] for r in checks} == set(CHECK_OUTCOMES) <= documented
+    assert {r["check"]["kind"] for r in checks} <= documented  # type: ignore[index]
+    assert {"question", "check", "session_start", "session_end"} <= documented
+    assert all("session" in r and r["event"] in ("question", "check") for r in plain)
+    assert not any(r["event"].startswith("session_") for r in plain)  # study only
     assert "beta" in plain[0] and "delta" in plain[0]
 
 

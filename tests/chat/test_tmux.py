@@ -118,6 +118,16 @@ def _unique_prefix(word: str, words: set[str]) -> str | None:
     return None
 
 
+def _sure(oracle: Oracle, question: str) -> str:
+    """The oracle's answer in words, said without a hedge: a hedged one ("I think it's
+    ...") is confirmed first, which the tests of the terminal leave to others."""
+    for _ in range(50):
+        reply = oracle.answer(question)
+        if not reply.hedged:
+            return reply.text
+    raise AssertionError(f"the oracle hedges every answer to {question!r}")
+
+
 def test_tmux_session_with_tab_why_undo(pane: Pane, tmp_path: Path) -> None:
     kb, log = tmp_path / "kb.json", tmp_path / "log.jsonl"
     truth = load_bundled("scene12")
@@ -139,7 +149,7 @@ def test_tmux_session_with_tab_why_undo(pane: Pane, tmp_path: Path) -> None:
 
     # 1. Type a reply in the simulated human's words.
     question = _questions(screen)[-1]
-    reply = natural.answer(question).text
+    reply = _sure(natural, question)
     pane.type(reply)
     pane.wait(lambda t: _last_line(t).endswith(reply), "the typed reply")
     pane.key("Enter")
@@ -258,7 +268,7 @@ def test_the_question_stays_on_screen_and_point_marks_its_object(
     # Three answers; after each, the question now asked is on screen, above the prompt.
     for n in range(1, 4):
         question = _asked(pane.text())[-1]
-        _send(pane, natural.answer(question).text)
+        _send(pane, _sure(natural, question))
         pane.wait(lambda t, n=n: t.count("Learned: ") == n and _at_prompt(t), f"answer {n}")
         visible = pane.visible()
         current = _asked(pane.text())[-1]

@@ -34,6 +34,15 @@ if TYPE_CHECKING:
 
 HERE = Path(__file__).resolve().parent
 QUESTION = "What is the"
+#: The robot's hints after a reply to one of its checks that it could not read.
+CHECK_HINTS = ("Please answer yes or no.", "Please tell me which one: ")
+
+
+def is_check(line: str) -> bool:
+    """Whether a line is a check the robot asks before it learns ("You don't sound sure:
+    is it a red circle?"), or its hint that the check stands: answered with the answer
+    again, as a person repeats what they see."""
+    return (line.endswith("?") and not line.startswith(QUESTION)) or line.startswith(CHECK_HINTS)
 
 
 def oracle_for(objects: int | None = None, seed: int = 0, bundled: str | None = None) -> Oracle:
@@ -168,9 +177,19 @@ class ChatRun:
             questions = [s for s in self.lines if s.startswith(QUESTION)]
             if not questions:
                 return None
-            reply = self.oracle.answer(questions[-1]).text  # type: ignore[attr-defined]
+            reply = _sure(self.oracle, questions[-1])
         self.replies.append(reply)
         return reply
+
+
+def _sure(oracle: object, question: str) -> str:
+    """The oracle's answer said without a hedge: each reply of these runs teaches at once
+    (a hedged one would be confirmed first, and the replies counted here would shift)."""
+    for _ in range(50):
+        reply = oracle.answer(question)  # type: ignore[attr-defined]
+        if not reply.hedged:
+            return str(reply.text)
+    raise AssertionError(f"the oracle hedges every answer to {question!r}")
 
 
 def run_chat(

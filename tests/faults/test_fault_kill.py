@@ -25,6 +25,7 @@ from pathlib import Path
 from _reliability_support import (
     QUESTION,
     Zygote,
+    is_check,
     kb_words,
     learned_words,
     oracle_for,
@@ -57,6 +58,7 @@ def _round(
     reader = open(fifo_out)  # noqa: SIM115
 
     def converse() -> None:
+        question = ""
         try:
             for raw in reader:
                 line = raw.rstrip("\n")
@@ -64,7 +66,10 @@ def _round(
                 if len(lines) >= after:
                     reached.set()
                 if line.startswith(QUESTION):
+                    question = line
                     writer.write(oracle.answer(line).text + "\n")
+                elif is_check(line) and question:  # a hedged answer's confirmation
+                    writer.write(oracle.answer(question).text + "\n")
         except (BrokenPipeError, OSError, ValueError):
             pass  # the chat died while we wrote
         finally:

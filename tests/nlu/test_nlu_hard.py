@@ -259,7 +259,7 @@ def test_i_cannot_see_it_stays_none(parser: Parser) -> None:
 @pytest.mark.parametrize(
     ("text", "shape"),
     [("round", "circle"), ("a ball", "circle"), ("plus sign", "cross"),
-     ("a rhombus", "parallelogram"), ("an egg shape", "oval")],
+     ("an egg shape", "oval")],
 )  # fmt: skip
 def test_everyday_shape_names_map_where_a_reader_agrees(
     parser: Parser, text: str, shape: str
@@ -357,7 +357,9 @@ def test_bad_question_argument_is_an_error(parser: Parser) -> None:
 def test_a_clause_about_the_questions_landmark_describes_it(parser: Parser) -> None:
     q = "What is the color of the star to the left of the circle?"
     assert labels(parser, "red, and the circle is blue", "color", q)[:2] == ("answer", "red")
-    assert labels(parser, "the circle is blue", "color", q)[:2] == ("none", None)
+    alone = parser.parse("the circle is blue", "color", question=q)
+    assert (alone.intent, alone.color) == ("answer", None)  # a claim, about the landmark
+    assert [(c.referent, c.features) for c in alone.claims] == [("landmark", (("color", "blue"),))]
     below = "What is the color of the object below the star?"
     text = "the star is above it and it's green"
     assert labels(parser, text, "color", below)[:2] == ("answer", "green")

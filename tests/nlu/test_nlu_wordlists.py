@@ -84,8 +84,11 @@ def test_choices_must_name_shape_labels() -> None:
     assert lexicon.terms["boxes"].kind == "choice"
     with pytest.raises(LexiconError, match="not a shape label"):
         build_lexicon({"shapes": {"square": []}, "choices": {"box": ["square", "cube"]}})
-    with pytest.raises(LexiconError, match="at least two"):
-        build_lexicon({"shapes": {"square": []}, "choices": {"box": ["square"]}})
+    with pytest.raises(LexiconError, match="at least one"):
+        build_lexicon({"shapes": {"square": []}, "choices": {"box": []}})
+    # One candidate is a word near a shape in meaning: "x" gets "Do you mean a cross?"
+    near = build_lexicon({"shapes": {"cross": []}, "choices": {"x": ["cross"]}})
+    assert near.choices["x"] == ("cross",)
 
 
 def test_three_letter_labels_are_reached_by_one_edit() -> None:
