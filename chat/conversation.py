@@ -351,6 +351,8 @@ class Conversation:
         if self.done:
             return self._lines()
         self.quit_requested = True
+        if self._turn is not None:
+            self._flush_checks(self._turn)  # the checks that were answered happened
         self._turn = None
         if self._started is None:
             self._started = self.clock()
@@ -714,11 +716,10 @@ class Conversation:
         else:
             self.say("ack", phrases.line("check_choice_refused"))
 
-    def _retract(self, turn: _Turn, pending: Repair, *, announce: bool = True) -> None:
+    def _retract(self, turn: _Turn, pending: Repair) -> None:
         """The person took a reply back: its question row says so, then its checks'."""
         self._record(turn, pending.text, pending.parse, "retracted")
-        if announce:
-            self.say("ack", phrases.RETRACTED)
+        self.say("ack", phrases.RETRACTED)
 
     def _settled(self, turn: _Turn, pending: Repair) -> str | None:
         """Every check is settled: relabel what was confirmed, teach the rest, in one step."""
@@ -731,8 +732,7 @@ class Conversation:
         if not pending.teaches:
             self._ignored_lines(pending)
             # Nothing to learn (a word or a choice refused, a correction declined): the
-            # question still stands.
-            self._flush_checks(turn)
+            # question still stands, and its checks' rows wait for its own.
             self.say("question", turn.selection.query.text)
             return None
         from curiobot.chat.repair import object_name

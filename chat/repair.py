@@ -247,8 +247,10 @@ def plan(
     asides: list[Aside] = []
     for claim in others:
         words = claim.referent.description.text if claim.referent.description else ""
-        if claim.hedged:
-            ignored.append(words)  # "I think the one beside it is pink": not sure enough
+        if claim.hedged and claim.referent.kind != PREVIOUS:
+            # "I think the one beside it is pink": not sure enough to learn in passing (a
+            # correction of the last answer is asked about anyway)
+            ignored.append(words)
             continue
         where = resolve(kb, claim.referent, scope)
         if len(where) != 1:
