@@ -14,7 +14,6 @@ atomically and under a lock, is the chat's (chat.persistence).
 
 from __future__ import annotations
 
-import json
 import math
 import unicodedata
 from collections.abc import Collection, Mapping, Sequence
@@ -22,6 +21,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from curiobot.core.errors import KnowledgeError
+from curiobot.scenes.jsonfile import JsonError, decode_json
 
 MEMORY_FORMAT = "curiobot-knowledge"
 MEMORY_VERSION = 1
@@ -87,12 +87,10 @@ class Memory:
     def from_text(cls, text: str) -> Memory:
         """Parse and validate a knowledge file's text; KnowledgeError names what is wrong."""
         try:
-            doc = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise KnowledgeError(f"not valid JSON (line {exc.lineno}: {exc.msg})") from None
-        except RecursionError:
-            # json recurses once per nesting level; no knowledge file nests more than four.
-            raise KnowledgeError("JSON nested too deeply to be a knowledge file") from None
+            # The project's one bounded decoder: depth, number digits, no NaN (scenes.jsonfile).
+            doc = decode_json(text, what="a knowledge file")
+        except JsonError as exc:
+            raise KnowledgeError(str(exc)) from None
         return cls.from_json(doc)
 
     @classmethod

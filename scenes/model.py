@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from curiobot.scenes.files import FileRefused, read_bounded
+from curiobot.scenes.jsonfile import JsonError, decode_json, shown
 
 SCENE_FILE_VERSION = 1
 
@@ -210,15 +211,9 @@ def load_scene(path: str | Path) -> Scene | PerceivedScene:
     p = Path(path)
     data = read_regular_file(p, MAX_SCENE_BYTES, "scene file")
     try:
-        raw = data.decode("utf-8")
-    except UnicodeDecodeError as exc:
+        doc = decode_json(data, what="a scene file")
+    except JsonError as exc:
         raise SceneError(f"cannot read scene file {p}: {exc}") from None
-    try:
-        doc = json.loads(raw)
-    except json.JSONDecodeError as exc:
-        raise SceneError(f"{p} is not valid JSON (line {exc.lineno}: {exc.msg})") from None
-    except RecursionError:
-        raise SceneError(f"{p} is not a scene file (its JSON is nested too deeply)") from None
     try:
         return scene_from_json(doc)
     except SceneError as exc:
@@ -276,8 +271,9 @@ def _truth_from_json(width: int, height: int, objects: list[Any], seed: Any) -> 
                 rotation=_number(o, "rotation", where),
             )
         )
-    if seed is not None and not isinstance(seed, int):
-        raise SceneError("scene seed must be an integer")
+    if seed is not None and (not isinstance(seed, int) or isinstance(seed, bool) or seed < 0):
+        # The seed seeds the simulated human's random numbers, which take none below 0.
+        raise SceneError(f"scene seed must be a whole number from 0 up, got {shown(seed)}")
     scene = Scene(width, height, tuple(parsed), seed)
     from curiobot.scenes.generator import check_layout  # deferred, as above
 
