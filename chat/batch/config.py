@@ -11,6 +11,7 @@ from collections.abc import Sequence
 from dataclasses import asdict, dataclass
 from typing import Any
 
+from curiobot.chat.errors import UsageError
 from curiobot.core.strategies import PAPER_STRATEGIES
 
 #: Strategies of our own (core/ours.py), added by `--strategies all`.
@@ -18,6 +19,11 @@ OUR_STRATEGIES: tuple[str, ...] = ("cover",)
 
 #: The default size of the random initial subset (Sec. 4.2: "a subset of each scene's objects").
 DEFAULT_INITIAL = 4
+
+#: The most scenes one batch plans (all sizes together), checked before the list of
+#: scenes is built: the documented 10,000-scene sweep is 1% of it, and a results.json
+#: that plans 10^9 scenes is refused instead of planned.
+MAX_PLAN_SCENES = 1_000_000
 
 #: The features a batch learns without --features: the paper's two.
 PAPER_FEATURES: tuple[str, ...] = ("color", "shape")
@@ -81,8 +87,19 @@ class BatchConfig:
         return doc
 
 
+def check_plan(sizes: Sequence[int], scenes: int) -> None:
+    """Refuse a plan of more than MAX_PLAN_SCENES scenes before its list is built."""
+    planned = len(sizes) * max(scenes, 0)
+    if planned > MAX_PLAN_SCENES:
+        raise UsageError(
+            f"the batch plans {planned:,} scenes ({scenes:,} of each of {len(sizes)} sizes); "
+            f"at most {MAX_PLAN_SCENES:,} are run"
+        )
+
+
 def random_tasks(sizes: Sequence[int], scenes: int, seed: int) -> list[SceneTask]:
     """SPEC: scene seeds S, S+1, ..., S+K-1 for every size."""
+    check_plan(sizes, scenes)
     return [SceneTask("random", m, seed + k) for m in sizes for k in range(scenes)]
 
 

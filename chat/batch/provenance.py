@@ -27,6 +27,8 @@ from importlib.metadata import PackageNotFoundError, version
 from pathlib import Path
 from typing import Any
 
+from curiobot.scenes.jsonfile import Fields, JsonError, decode_json
+
 #: provenance.json layout version.
 PROVENANCE_VERSION = 1
 
@@ -142,17 +144,26 @@ class Session:
         }
 
     @classmethod
-    def from_json(cls, doc: Mapping[str, Any]) -> Session:
+    def from_json(cls, doc: Any, where: str = "session") -> Session:
+        """A session of runs.jsonl or provenance.json; a wrong type is a JsonError naming it."""
+        f = Fields(doc, where)
+        versions = f.object("versions", None, optional=True)
+        git = f.object("git", None, optional=True)
+        if git is not None:
+            git.text("commit", None, optional=True)
+        execution = f.object("execution", None, optional=True)
         return cls(
-            command=str(doc.get("command", "")),
-            started=str(doc.get("started", "")),
-            ended=doc.get("ended"),
-            cpus=int(doc.get("cpus") or 0),
-            platform=str(doc.get("platform", "")),
-            execution=dict(doc.get("execution") or {}),
-            versions=dict(doc.get("versions") or {}),
-            git=doc.get("git"),
-            runs=doc.get("runs"),
+            command=f.text("command", ""),
+            started=f.text("started", ""),
+            ended=f.text("ended", None, optional=True),
+            cpus=f.integer("cpus", 0, minimum=0, optional=True) or 0,
+            platform=f.text("platform", ""),
+            execution={} if execution is None else dict(execution.doc),
+            versions={}
+            if versions is None
+            else {k: versions.text(k, optional=True) for k in versions.doc},
+            git=None if git is None else dict(git.doc),
+            runs=f.integer("runs", None, minimum=0, optional=True),
         )
 
 
@@ -180,13 +191,41 @@ def write_provenance(path: Path, doc: Mapping[str, Any]) -> Path:
     return path
 
 
+#: provenance.json is a few kilobytes; a merge of merges nests its sources' files.
+MAX_PROVENANCE_BYTES = 10_000_000
+
+
 def read_provenance(folder: Path) -> dict[str, Any] | None:
-    """A result folder's provenance.json, or None when it has none (or it is unreadable)."""
+    """A result folder's provenance.json, or None when it has none.
+
+    It is read as every input is (bounded, a regular file, typed): one that
+    is there but is not a provenance.json is a one-line UsageError.
+    """
+    from curiobot.chat.errors import UsageError
+    from curiobot.chat.safeio import read_regular
+
+    path = folder / "provenance.json"
     try:
-        doc = json.loads((folder / "provenance.json").read_text(encoding="utf-8"))
-    except (OSError, ValueError):
+        data = read_regular(path, "provenance file", MAX_PROVENANCE_BYTES)
+    except FileNotFoundError:
         return None
-    return doc if isinstance(doc, dict) else None
+    try:
+        doc = decode_json(data)
+        check_provenance(doc)
+    except JsonError as exc:
+        raise UsageError(f"{path} is not a provenance.json of curiobot: {exc}") from None
+    return dict(doc)
+
+
+def check_provenance(doc: Any) -> None:
+    """The keys of provenance.json that are read back, typed (JsonError names the key)."""
+    f = Fields(doc)
+    f.integer("version", None, minimum=0, optional=True)
+    Session.from_json(doc, "provenance")
+    for where, earlier in f.items("earlier_sessions", []):
+        Session.from_json(earlier, where)
+    for where, source in f.items("sources", []):
+        Fields(source, where).object("provenance", None, optional=True)
 
 
 def _versions_line(v: Mapping[str, str | None]) -> str:

@@ -15,8 +15,17 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from curiobot.scenes.jsonfile import Fields, JsonError, as_int, as_number, read_json, shown
+
 #: results.json layout version; bump when a key changes meaning.
 RESULTS_VERSION = 1
+
+#: The largest results.json (or runs.jsonl) read: 10,000 scenes of four strategies take
+#: about 40 MB.
+MAX_RESULTS_BYTES = 2**31
+#: The largest count a run may hold (questions, bounds, objects): far above any real
+#: batch, and small enough that every statistic stays a finite float.
+MAX_COUNT = 10**9
 
 #: Decimals kept for knowledge percentages, so that floating-point noise never
 #: reaches the file (the values themselves are deterministic).
@@ -130,32 +139,39 @@ class RunResult:
         return doc
 
     @classmethod
-    def from_json(cls, doc: Mapping[str, Any]) -> RunResult:
+    def from_json(cls, doc: Any, where: str = "run") -> RunResult:
+        """A run of results.json or runs.jsonl, each key's type checked.
+
+        A wrong type or a value out of range is a JsonError naming the key
+        under `where` ("runs[3].scene_seed must be a whole number ...").
+        """
+        f = Fields(doc, where)
+        count = {"minimum": 0, "maximum": MAX_COUNT}
+        initial = f.object("initial")
+        indescribable = f.array("indescribable", None, optional=True)
         return cls(
-            scene=str(doc["scene"]),
-            scene_seed=int(doc["scene_seed"]),
-            objects=int(doc["objects"]),
-            strategy=str(doc["strategy"]),
-            initial=InitialKnowledge.from_summary(doc["initial"]),
-            questions=int(doc["questions"]),
-            ambiguous=int(doc["ambiguous"]),
-            dont_know=int(doc.get("dont_know", 0)),
-            complete=bool(doc["complete"]),
-            stop_reason=str(doc.get("stop_reason", "")),
-            lower_bound=int(doc["lower_bound"]),
-            wrong_labels=int(doc["wrong_labels"]),
-            conflicts=int(doc.get("conflicts", 0)),
-            unusable=int(doc.get("unusable", 0)),
-            curve=tuple(float(v) for v in doc["curve"]),
-            verifications=int(doc.get("verifications", 0)),
-            relabeled=int(doc.get("relabeled", 0)),
-            unverified=int(doc.get("unverified", 0)),
+            scene=f.text("scene"),
+            scene_seed=f.integer("scene_seed", minimum=0),
+            objects=f.integer("objects", minimum=0, maximum=MAX_COUNT),
+            strategy=f.text("strategy"),
+            initial=InitialKnowledge.from_summary({key: initial.texts(key) for key in initial.doc}),
+            questions=f.integer("questions", **count),
+            ambiguous=f.integer("ambiguous", **count),
+            dont_know=f.integer("dont_know", 0, **count),
+            complete=f.flag("complete"),
+            stop_reason=f.text("stop_reason", ""),
+            lower_bound=f.integer("lower_bound", **count),
+            wrong_labels=f.integer("wrong_labels", **count),
+            conflicts=f.integer("conflicts", 0, **count),
+            unusable=f.integer("unusable", 0, **count),
+            curve=tuple(as_number(v, path, minimum=0, maximum=100) for path, v in f.items("curve")),
+            verifications=f.integer("verifications", 0, **count),
+            relabeled=f.integer("relabeled", 0, **count),
+            unverified=f.integer("unverified", 0, **count),
             indescribable=None
-            if doc.get("indescribable") is None
-            else tuple(int(v) for v in doc["indescribable"]),
-            describable_bound=None
-            if doc.get("describable_bound") is None
-            else int(doc["describable_bound"]),
+            if indescribable is None
+            else tuple(as_int(v, path, minimum=0) for path, v in f.items("indescribable")),
+            describable_bound=f.integer("describable_bound", None, optional=True, **count),
         )
 
 
@@ -183,9 +199,55 @@ def write_results_json(path: Path, runs: Sequence[RunResult], settings: Mapping[
 
 
 def load_results(path: Path) -> list[RunResult]:
-    """Read back the runs of a results.json (for re-plotting and the docs)."""
-    doc = json.loads(path.read_text(encoding="utf-8"))
-    return [RunResult.from_json(r) for r in doc["runs"]]
+    """Read back the runs of a results.json (for re-plotting and the docs).
+
+    The one reader of results.json: bounded and typed (`results_from_json`);
+    a file that is not one is a JsonError or an OSError for the caller to word.
+    """
+    return results_from_json(read_json(path, MAX_RESULTS_BYTES))[1]
+
+
+def results_from_json(doc: Any) -> tuple[dict[str, Any], list[RunResult]]:
+    """A decoded results.json: its settings (checked) and its runs; JsonError names the key."""
+    f = Fields(doc)
+    version = f.raw("version")
+    if version != RESULTS_VERSION:
+        raise JsonError(f"version must be {RESULTS_VERSION}, got {shown(version)}")
+    settings = check_settings(f.raw("settings"))
+    return settings, [RunResult.from_json(r, where) for where, r in f.items("runs")]
+
+
+def check_settings(doc: Any, where: str = "settings") -> dict[str, Any]:
+    """A batch's settings (results.json, runs.jsonl), the keys that plan its scenes typed.
+
+    The plan's size is checked here, before any list of scenes is built: a
+    file that plans 10^9 scenes is refused, not planned.
+    """
+    from curiobot.chat.batch.config import MAX_PLAN_SCENES
+
+    f = Fields(doc, where)
+    scenes = f.integer("scenes", None, minimum=0, maximum=MAX_PLAN_SCENES, optional=True)
+    sizes = [as_int(m, path, minimum=1, maximum=MAX_COUNT) for path, m in f.items("objects", [])]
+    f.integer("seed", 0, minimum=0, optional=True)
+    f.flag("bundled", False, optional=True)
+    f.texts("strategies", [])
+    if f.has("features"):
+        f.texts("features")
+    if (scenes or 0) * len(sizes) > MAX_PLAN_SCENES:
+        raise JsonError(
+            f"{where} plan {scenes:,} scenes of each of {len(sizes)} sizes, more than the "
+            f"{MAX_PLAN_SCENES:,} a batch may run"
+        )
+    shards = [f.raw("shard")] if f.has("shard") else []
+    paths = [f.path("shard")] if shards else []
+    for path, shard in f.items("shards", []):
+        shards.append(shard)
+        paths.append(path)
+    for path, shard in zip(paths, shards, strict=True):
+        s = Fields(shard, path)
+        count = s.integer("count", minimum=1, maximum=MAX_PLAN_SCENES)
+        s.integer("index", minimum=1, maximum=count)
+    return dict(f.doc)
 
 
 #: results.csv columns: one row per run, the curve left out (it has its own length).

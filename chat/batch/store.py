@@ -34,8 +34,15 @@ from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
 from curiobot.chat.batch.provenance import Session
-from curiobot.chat.batch.results import RESULTS_VERSION, RunResult, sort_runs
+from curiobot.chat.batch.results import (
+    MAX_RESULTS_BYTES,
+    RunResult,
+    check_settings,
+    results_from_json,
+    sort_runs,
+)
 from curiobot.chat.errors import UsageError
+from curiobot.scenes.jsonfile import Fields, JsonError, decode_json, shown
 
 if TYPE_CHECKING:
     from filelock import BaseFileLock
@@ -143,12 +150,12 @@ def read_runs_file(path: Path, strategies: Sequence[str] | None = None) -> RunsF
     as finished (a scene's runs are written at once, so this only drops a
     torn write).
     """
-    try:
-        data = path.read_bytes()
-    except OSError as exc:
-        from curiobot.chat.safeio import reason
+    from curiobot.chat.safeio import read_regular
 
-        raise UsageError(f"cannot read {path}: {reason(exc)}") from None
+    try:
+        data = read_regular(path, "runs file", MAX_RESULTS_BYTES)
+    except FileNotFoundError:
+        raise UsageError(f"cannot read {path}: file not found") from None
     lines = data.split(b"\n")
     torn = 0
     if lines and lines[-1] == b"":
@@ -156,38 +163,44 @@ def read_runs_file(path: Path, strategies: Sequence[str] | None = None) -> RunsF
     elif lines:
         lines.pop()  # no newline at the end: a write cut short
         torn = 1
-    docs: list[dict[str, Any]] = []
+    docs: list[Any] = []
     for n, raw in enumerate(lines, start=1):
         try:
-            doc = json.loads(raw)
+            doc = decode_json(raw)
             if not isinstance(doc, dict):
-                raise ValueError("not an object")
-        except ValueError:
+                raise JsonError("not a JSON object")
+        except JsonError as exc:
             if n == len(lines) and not torn:
                 torn = 1  # a last line cut short that still ended with a newline
                 break
-            raise UsageError(f"{path}:{n}: not a line of a curiobot runs file") from None
+            raise UsageError(f"{path}:{n}: not a line of a curiobot runs file ({exc})") from None
         docs.append(doc)
     if not docs or "settings" not in docs[0]:
         raise UsageError(f"{path}: not a curiobot runs file (its first line holds no settings)")
     if docs[0].get("version") != RUNS_VERSION:
-        raise UsageError(f"{path}: runs file version {docs[0].get('version')!r} is not supported")
+        raise UsageError(
+            f"{path}: runs file version {shown(docs[0].get('version'))} is not supported"
+        )
     sessions: list[Session] = []
     runs: dict[RunKey, RunResult] = {}
-    for n, doc in enumerate(docs[1:], start=2):
-        if "session" in doc:
-            sessions.append(Session.from_json(doc["session"]))
-        elif "session_end" in doc:
-            if sessions:
-                end = doc["session_end"]
-                sessions[-1].ended = end.get("ended")
-                sessions[-1].execution["interrupted_by"] = end.get("interrupted_by")
-        else:
-            try:
-                run = RunResult.from_json(doc)
-            except (KeyError, TypeError, ValueError):
-                raise UsageError(f"{path}:{n}: not a run of a curiobot batch") from None
-            runs[run_key(run)] = run  # a scene run again after a torn write: the last counts
+    try:
+        settings = check_settings(docs[0]["settings"])
+        for n, doc in enumerate(docs[1:], start=2):
+            where = f"line {n}"
+            if "session" in doc:
+                sessions.append(Session.from_json(doc["session"], f"{where}: session"))
+            elif "session_end" in doc:
+                end = Fields(doc["session_end"], f"{where}: session_end")
+                ended = end.text("ended", None, optional=True)
+                by = end.text("interrupted_by", None, optional=True)
+                if sessions:
+                    sessions[-1].ended = ended
+                    sessions[-1].execution["interrupted_by"] = by
+            else:
+                run = RunResult.from_json(doc, f"{where}: run")
+                runs[run_key(run)] = run  # a scene run again after a torn write: the last counts
+    except JsonError as exc:
+        raise UsageError(f"{path}: not a curiobot runs file: {exc}") from None
     finished = list(runs.values())
     if strategies is not None:
         have: dict[SceneKey, set[str]] = {}
@@ -196,7 +209,7 @@ def read_runs_file(path: Path, strategies: Sequence[str] | None = None) -> RunsF
         whole = {k for k, names in have.items() if set(strategies) <= names}
         finished = [r for r in finished if scene_key(r) in whole]
     dropped = torn + len(runs) - len(finished)
-    return RunsFile(dict(docs[0]["settings"]), tuple(sessions), tuple(finished), dropped)
+    return RunsFile(settings, tuple(sessions), tuple(finished), dropped)
 
 
 def _line(doc: Mapping[str, Any]) -> bytes:
@@ -321,6 +334,7 @@ def planned_tasks(settings: Mapping[str, Any]) -> list[SceneTask]:
     """The scenes a batch of these settings runs (all shards together)."""
     from curiobot.chat.batch.config import bundled_tasks, random_tasks
 
+    # Typed (and the plan's size checked) by results.check_settings.
     sizes = [int(m) for m in settings.get("objects") or ()]
     seed = int(settings.get("seed") or 0)
     if settings.get("bundled"):
@@ -359,15 +373,11 @@ def read_results(folder: Path) -> tuple[dict[str, Any], list[RunResult]]:
         raise UsageError(f"{folder} holds no results.json{hint}")
     from curiobot.chat.safeio import read_regular
 
+    data = read_regular(path, "results file", MAX_RESULTS_BYTES)
     try:
-        doc = json.loads(read_regular(path, "results file", 2**31))
-        if doc.get("version") != RESULTS_VERSION:
-            raise ValueError("version")
-        settings = dict(doc["settings"])
-        runs = [RunResult.from_json(r) for r in doc["runs"]]
-    except (ValueError, KeyError, TypeError, AttributeError):
-        raise UsageError(f"{path} is not a results.json of curiobot batch") from None
-    return settings, runs
+        return results_from_json(decode_json(data))
+    except JsonError as exc:
+        raise UsageError(f"{path} is not a results.json of curiobot batch: {exc}") from None
 
 
 def merge_folders(folders: Sequence[Path]) -> Merged:
@@ -387,8 +397,8 @@ def merge_folders(folders: Sequence[Path]) -> Merged:
     for folder in folders:
         settings, found = read_results(folder)
         shard = settings.pop("shard", None)
-        if shard is not None:
-            shards.add((int(shard["index"]), int(shard["count"])))
+        if shard is not None:  # typed by results_from_json
+            shards.add((shard["index"], shard["count"]))
         if base is None:
             base, first = settings, folder
         else:
