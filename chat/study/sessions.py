@@ -15,7 +15,6 @@ process killed mid-write leaves it, so it is skipped with a warning.
 
 from __future__ import annotations
 
-import json
 import math
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
@@ -25,9 +24,14 @@ from typing import Any
 
 from curiobot.chat.errors import UsageError
 from curiobot.chat.study.log import CHECK, EVENTS, FAILURES, QUESTION, SESSION_END, SESSION_START
+from curiobot.scenes.jsonfile import Fields, JsonError, decode_json, shown
 
 #: A log file bigger than this is not one study's sessions.
 MAX_LOG_BYTES = 500_000_000
+
+#: The latest time a log may hold (the end of year 9999, as seconds since 1970): a
+#: later one has no date to export.
+MAX_TIME = 253_402_300_799
 
 Warn = Callable[[str], None]
 
@@ -52,23 +56,25 @@ class QuestionRow:
     latency: float | None
 
     @classmethod
-    def from_row(cls, row: dict[str, Any]) -> QuestionRow:
-        parse = row.get("parse")
+    def from_row(cls, row: Any) -> QuestionRow:
+        """A question (or check) row, each key typed; a JsonError names the wrong one."""
+        f = Fields(row)
+        parse = f.object("parse", None, optional=True)
         return cls(
-            n=int(row["n"]),
-            question=str(row["question"]),
-            type=str(row["type"]),
-            target=row.get("target"),
-            level=row.get("level"),
-            matches=row.get("matches"),
-            semantics=row.get("semantics"),
-            reask=bool(row.get("reask", False)),
-            reply=row.get("reply"),
-            intent=parse.get("intent") if isinstance(parse, dict) else None,
-            outcome=str(row["outcome"]),
-            knowledge=float(row["knowledge"]),
-            time=float(row["time"]),
-            latency=None if row.get("latency") is None else float(row["latency"]),
+            n=f.integer("n", minimum=0),
+            question=f.text("question"),
+            type=f.text("type"),
+            target=f.integer("target", None, optional=True),
+            level=f.integer("level", None, optional=True),
+            matches=f.integer("matches", None, optional=True),
+            semantics=f.text("semantics", None, optional=True),
+            reask=f.flag("reask", False),
+            reply=f.text("reply", None, optional=True),
+            intent=None if parse is None else parse.text("intent", None, optional=True),
+            outcome=f.text("outcome"),
+            knowledge=f.number("knowledge", minimum=0, maximum=100),
+            time=f.number("time", minimum=0, maximum=MAX_TIME),
+            latency=f.number("latency", None, minimum=0, maximum=MAX_TIME, optional=True),
         )
 
 
@@ -220,8 +226,8 @@ def _rows(path: Path, skipped: list[str], warn: Warn | None) -> list[dict[str, A
         if not raw.strip():
             continue
         try:
-            row = json.loads(raw.decode("utf-8"), parse_constant=_no_constant)
-        except (UnicodeDecodeError, ValueError) as exc:
+            row = decode_json(raw)  # bounded: depth, digits, no NaN (scenes.jsonfile)
+        except JsonError as exc:
             if torn and number == len(lines):
                 message = f"{path} line {number} is torn (cut short while written); skipped"
                 skipped.append(message)
@@ -231,10 +237,6 @@ def _rows(path: Path, skipped: list[str], warn: Warn | None) -> list[dict[str, A
             raise UsageError(f"{path} line {number} is not JSON: {_short(exc)}") from None
         out.append(_checked(row, path, number))
     return out
-
-
-def _no_constant(name: str) -> float:
-    raise ValueError(f"{name} is not a number a log holds")
 
 
 def _short(exc: Exception) -> str:
@@ -250,18 +252,40 @@ def _checked(row: Any, path: Path, number: int) -> dict[str, Any]:
     if not isinstance(session, str) or not session:
         raise UsageError(f"{where} has no session id: not a row of a curiobot event log")
     event = row.get("event", QUESTION)
-    if event not in EVENTS:
-        raise UsageError(f"{where} has an unknown event {str(event)[:40]!r}")
+    if not isinstance(event, str) or event not in EVENTS:
+        raise UsageError(f"{where} has an unknown event {shown(event)}")
     try:
         if event in (QUESTION, CHECK):
             QuestionRow.from_row(row)
-        elif event == SESSION_END and not isinstance(row.get("summary"), dict):
-            raise TypeError("no summary")
+        elif event == SESSION_END:
+            _check_end(Fields(row))
         elif event == SESSION_START:
-            float(row["time"])
-    except (KeyError, TypeError, ValueError) as exc:
+            _check_start(Fields(row))
+    except JsonError as exc:
         raise UsageError(f"{where} is not a {event} row of the event log ({exc})") from None
     return row
+
+
+def _check_start(f: Fields) -> None:
+    """The keys of a session_start row that the analysis reads, typed."""
+    f.number("time", minimum=0, maximum=MAX_TIME)
+    for key in ("participant", "condition", "strategy", "scene", "semantics", "version"):
+        f.text(key, None, optional=True)
+    f.number("knowledge", None, minimum=0, maximum=100, optional=True)
+    f.integer("objects", None, minimum=0, optional=True)
+    f.integer("seed", None, minimum=0, optional=True)
+
+
+def _check_end(f: Fields) -> None:
+    """A session_end row: its summary's figures typed."""
+    f.number("time", None, minimum=0, maximum=MAX_TIME, optional=True)
+    summary = f.object("summary")
+    summary.number("knowledge", None, minimum=0, maximum=100, optional=True)
+    summary.number("seconds", None, minimum=0, maximum=MAX_TIME, optional=True)
+    summary.flag("complete", None, optional=True)
+    summary.text("stop_reason", None, optional=True)
+    for key in ("questions", "answered", "ambiguous", "dont_know", "skipped", "failed"):
+        summary.integer(key, None, minimum=0, optional=True)
 
 
 def _session(session_id: str, parts: Sequence[tuple[str, dict[str, Any]]]) -> Session:
