@@ -124,6 +124,14 @@ def _spare(strategy: str, strategies: Sequence[str], palette: Sequence[str]) -> 
     return palette[-1]
 
 
+def plot_name(strategy: str) -> str:
+    """A strategy name from a results file as a figure shows it: control characters
+    visible (matplotlib warns about them raw, on stderr), and a "$" not mathtext."""
+    from curiobot.chat.sanitize import terminal_safe
+
+    return terminal_safe(strategy).replace("$", r"\$")
+
+
 def color_of(strategy: str, strategies: Sequence[str] = ()) -> str:
     """The strategy's color: its own, or a spare one (see `_spare`)."""
     if strategy in STRATEGY_COLORS:
@@ -181,7 +189,8 @@ def knowledge_figure(
             x = np.arange(len(mean))
             color = color_of(strategy, strategies)
             ax.plot(
-                x, mean, "--" if strategy in OWN_STYLE else "-", color=color, label=strategy,
+                x, mean, "--" if strategy in OWN_STYLE else "-", color=color,
+                label=plot_name(strategy),
                 linewidth=1.6, marker=marker_of(strategy, strategies), markersize=4,
                 markevery=max(1, xmax // 8),
             )  # fmt: skip
@@ -277,7 +286,7 @@ def ambiguous_figure(
         b1 = ax.bar(x - 0.2, ok, 0.38, color=colors, edgecolor="black", linewidth=0.4)
         b2 = ax.bar(x + 0.2, amb, 0.38, color="white", edgecolor=colors, hatch="///")
         drawn.append((ax, b1, ok, b2, amb))
-        ax.set_xticks(x, present, rotation=30, ha="right")
+        ax.set_xticks(x, [plot_name(s) for s in present], rotation=30, ha="right")
         ax.set_title(_scenes(groups, m))
         ax.grid(axis="y", alpha=0.3)
     every = [v for *_, ok, _, amb in drawn for v in (*ok, *amb)]
@@ -316,7 +325,7 @@ def sizes_figure(
         spread = None if single else [lo, hi]
         bars = ax.bar(
             x - 0.4 + width * (k + 0.5), means, width * 0.92, yerr=spread, capsize=2,
-            color=color, label=s,
+            color=color, label=plot_name(s),
         )  # fmt: skip
         tops = [m_ + h for m_, h in zip(means, hi, strict=True)]
         drawn.append((bars, means, tops, [color] * len(sizes)))

@@ -6,8 +6,9 @@ from the same code (the console decides).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
+from rich.markup import escape
 from rich.table import Table
 
 from curiobot.chat.batch.stats import (
@@ -17,6 +18,17 @@ from curiobot.chat.batch.stats import (
     Interval,
     PairedTest,
 )
+from curiobot.chat.sanitize import terminal_safe
+
+
+def cell_name(name: str) -> str:
+    """A strategy name from a results file as a rich cell: escapes visible, markup inert."""
+    return escape(terminal_safe(name))
+
+
+def markdown_name(name: str) -> str:
+    """A strategy name as a markdown cell: escapes visible, a "|" not a column break."""
+    return terminal_safe(name).replace("|", "\\|")
 
 
 def _fmt(value: float | None, digits: int = 1) -> str:
@@ -59,7 +71,7 @@ def results_table(
             table.add_section()
         last_size = row.objects
         table.add_row(
-            row.strategy,
+            cell_name(row.strategy),
             str(row.objects),
             str(row.runs),
             _fmt(row.mean),
@@ -100,7 +112,9 @@ def _p_r(t: PairedTest | None) -> str:
     return "-" if t is None else f"{_p(t)} ({_r(t)})"
 
 
-def _paired_rows(tests: Sequence[PairedTest]) -> tuple[list[int], list[list[str]]]:
+def _paired_rows(
+    tests: Sequence[PairedTest], name: Callable[[str], str]
+) -> tuple[list[int], list[list[str]]]:
     """(sizes, cells): one row per pair of strategies, pooled figures then p (r) per size."""
     sizes = sorted({t.objects for t in tests if t.objects is not None})
     rows = []
@@ -110,8 +124,8 @@ def _paired_rows(tests: Sequence[PairedTest]) -> tuple[list[int], list[list[str]
         }
         rows.append(
             [
-                t.a,
-                t.b,
+                name(t.a),
+                name(t.b),
                 str(t.pairs),
                 f"{t.mean_diff:+.2f}",
                 str(t.a_fewer),
@@ -129,7 +143,7 @@ _PAIRED_HEAD = ("a", "b", "pairs", "mean a-b", "a fewer", "b fewer", "r", "p")
 
 def paired_table(tests: Sequence[PairedTest]) -> Table:
     """One row per pair of strategies: pooled figures, then p (r) per size."""
-    sizes, rows = _paired_rows(tests)
+    sizes, rows = _paired_rows(tests, cell_name)
     table = Table(
         title="Paired Wilcoxon signed-rank tests on questions (same scenes)", title_justify="left"
     )
@@ -155,13 +169,13 @@ def _ci(iv: Interval | None, digits: int) -> tuple[str, str]:
     return f"{iv.value:.{digits}f}", f"[{iv.low:.{digits}f}, {iv.high:.{digits}f}]"
 
 
-def _ci_rows(rows: Sequence[GroupIntervals]) -> list[list[str]]:
+def _ci_rows(rows: Sequence[GroupIntervals], name: Callable[[str], str]) -> list[list[str]]:
     out = []
     for g in rows:
         mean, mean_ci = _ci(g.questions, 2)
         ratio, ratio_ci = _ci(g.ratio, 3)
         n = "0" if g.questions is None else str(g.questions.n)
-        out.append([g.strategy, str(g.objects), n, mean, mean_ci, ratio, ratio_ci])
+        out.append([name(g.strategy), str(g.objects), n, mean, mean_ci, ratio, ratio_ci])
     return out
 
 
@@ -174,7 +188,7 @@ def intervals_table(rows: Sequence[GroupIntervals]) -> Table:
         table.add_column(name.strip(), justify="left" if name == "strategy" else "right",
                          no_wrap=True)  # fmt: skip
     last: int | None = None
-    for g, cells in zip(rows, _ci_rows(rows), strict=True):
+    for g, cells in zip(rows, _ci_rows(rows, cell_name), strict=True):
         if last is not None and g.objects != last:
             table.add_section()
         last = g.objects
@@ -195,8 +209,8 @@ def markdown_results(rows: Sequence[GroupStats]) -> str:
     lines = list(_MD_HEAD)
     for r in rows:
         lines.append(
-            f"| {r.strategy} | {r.objects} | {r.runs} | {_fmt(r.mean)} | {_fmt(r.std)} "
-            f"| {_fmt(r.median)} | {r.ambiguous_mean:.1f} | {r.complete_pct:.0f}% "
+            f"| {markdown_name(r.strategy)} | {r.objects} | {r.runs} | {_fmt(r.mean)} "
+            f"| {_fmt(r.std)} | {_fmt(r.median)} | {r.ambiguous_mean:.1f} | {r.complete_pct:.0f}% "
             f"| {_fmt(r.bound_mean)} | {_fmt(r.ratio_mean, 3)} | {r.at_bound_pct:.0f}% "
             f"| {_fmt(r.auc_mean)} | {r.wrong_labels_total} |"
         )
@@ -211,7 +225,7 @@ def _markdown(head: Sequence[str], align: Sequence[str], rows: Sequence[Sequence
 
 def markdown_paired(tests: Sequence[PairedTest]) -> str:
     """The paired tests (pooled over sizes, then p (r) per size) as GitHub markdown."""
-    sizes, rows = _paired_rows(tests)
+    sizes, rows = _paired_rows(tests, markdown_name)
     head = [*_PAIRED_HEAD, *(f"p {m} (r)" for m in sizes)]
     align = ["---", "---", *(["--:"] * (len(head) - 2))]
     return _markdown(head, align, rows)
@@ -220,4 +234,4 @@ def markdown_paired(tests: Sequence[PairedTest]) -> str:
 def markdown_intervals(rows: Sequence[GroupIntervals]) -> str:
     """The bootstrap intervals as GitHub markdown."""
     head = [h.strip() for h in _CI_HEAD]
-    return _markdown(head, ["---", *(["--:"] * (len(head) - 1))], _ci_rows(rows))
+    return _markdown(head, ["---", *(["--:"] * (len(head) - 1))], _ci_rows(rows, markdown_name))

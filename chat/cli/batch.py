@@ -440,7 +440,9 @@ def _run(
             name = interrupts.signal_name(exc)
             folder.interrupted(name)
             kept = _keep_partial(out, finished, config.strategies, total, settings, name)
-            where = f"kept in {kept}" if kept is not None else "nothing kept"
+            from curiobot.chat.sanitize import terminal_safe
+
+            where = f"kept in {terminal_safe(str(kept))}" if kept is not None else "nothing kept"
             print(
                 f"curiobot: interrupted by {name}: {len(finished)} of {total} runs finished, "
                 f"{where}; no results.json written; --resume continues it",
@@ -454,5 +456,8 @@ def _run(
         # Piped: the tables as tab-separated lines (chat/cli/output.py).
         console = report_console() if sys.stdout.isatty() else PlainConsole(sys.stdout)
         print_report(console, result.runs, config.strategies)
-        print(f"wrote {', '.join(str(p) for p in written)}", file=sys.stderr)
+        from curiobot.chat.sanitize import terminal_safe
+
+        # --out is the user's, but it may hold escape codes like any name (shown, not obeyed).
+        print(f"wrote {', '.join(terminal_safe(str(p)) for p in written)}", file=sys.stderr)
     return 0

@@ -112,5 +112,8 @@ def run(args: argparse.Namespace) -> int:
     if not args.quiet:
         console = report_console() if sys.stdout.isatty() else PlainConsole(sys.stdout)
         print_report(console, merged.runs, merged.strategies)
-        print(f"wrote {', '.join(str(p) for p in written)}", file=sys.stderr)
+        from curiobot.chat.sanitize import terminal_safe
+
+        # --out is the user's, but it may hold escape codes like any name (shown, not obeyed).
+        print(f"wrote {', '.join(terminal_safe(str(p)) for p in written)}", file=sys.stderr)
     return 0

@@ -88,9 +88,11 @@ def run_export(args: argparse.Namespace) -> int:
         questions, sessions = write_export(study, out)
     except OSError as exc:
         raise UsageError(f"cannot write {out}: {reason(exc)}") from None
+    from curiobot.chat.sanitize import terminal_safe
+
     rows = sum(len(s.questions) for s in study.sessions)
-    print(f"{rows} questions -> {questions}")
-    print(f"{len(study.sessions)} sessions -> {sessions}")
+    print(f"{rows} questions -> {terminal_safe(str(questions))}")
+    print(f"{len(study.sessions)} sessions -> {terminal_safe(str(sessions))}")
     return 0
 
 
@@ -122,5 +124,5 @@ def run_report(args: argparse.Namespace) -> int:
             print(terminal_safe(line))
         print()
         for path in written:
-            print(f"Wrote {path}")
+            print(f"Wrote {terminal_safe(str(path))}")
     return 0

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from curiobot.chat.batch.plots import DEFAULT_DPI, OKABE_ITO
+from curiobot.chat.batch.plots import DEFAULT_DPI, OKABE_ITO, plot_name
 from curiobot.chat.study.compare import MEASURES, ConditionSummary, by_condition
 from curiobot.chat.study.sessions import Study
 
@@ -57,7 +57,11 @@ def conditions_figure(
                     yerr=[[interval.value - interval.low], [interval.high - interval.value]],
                     fmt="_", color="black", markersize=12, capsize=4, zorder=3,
                 )  # fmt: skip
-        ax.set_xticks(range(len(summaries)), conditions, rotation=20 if len(summaries) > 3 else 0)
+        ax.set_xticks(
+            range(len(summaries)),
+            [plot_name(c) for c in conditions],
+            rotation=20 if len(summaries) > 3 else 0,
+        )
         ax.set_xlim(-0.6, len(summaries) - 0.4)
         ax.set_title(measure.label, fontsize="medium")
         ax.grid(axis="y", alpha=0.3)

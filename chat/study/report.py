@@ -13,6 +13,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from curiobot.chat.batch.stats import Interval
+from curiobot.chat.batch.table import markdown_name
 from curiobot.chat.study.compare import (
     MEASURES,
     PAIRED_TEST,
@@ -62,7 +63,7 @@ def report_text(
     n = len(study.sessions)
     people = len(study.participants)
     lines = [
-        f"# Study report: {study.folder}",
+        f"# Study report: {markdown_name(str(study.folder))}",
         "",
         f"{n} session{'' if n == 1 else 's'}, {people} participant"
         f"{'' if people == 1 else 's'}, {len(summaries)} condition"
@@ -76,7 +77,7 @@ def report_text(
     ]
     header = ["condition", "sessions", "participants", *(m.label for m in MEASURES)]
     rows = [
-        [s.condition, str(s.sessions), str(s.participants),
+        [markdown_name(s.condition), str(s.sessions), str(s.participants),
          *(_interval(s.interval(m.name)) for m in MEASURES)]
         for s in summaries
     ]  # fmt: skip
@@ -103,7 +104,7 @@ def report_text(
     rows = [
         [
             label[t.measure],
-            f"{t.a} vs {t.b}",
+            f"{markdown_name(t.a)} vs {markdown_name(t.b)}",
             f"{t.test} ({'paired' if t.paired else 'unpaired'})",
             f"{t.n_a}" if t.paired else f"{t.n_a}/{t.n_b}",
             _num(t.mean_a, 2),
