@@ -76,6 +76,7 @@ class ConversationEngine(Protocol):
     def point(self, query: Query) -> Selection | None: ...
     def tell(self, answer: Answer) -> Update: ...
     def repeat(self, *, if_still_asked: bool = False) -> Selection | None: ...
+    def withdraw(self) -> None: ...
     def fail(self, outcome: str) -> None: ...
     def undo(self) -> bool: ...
     def forget(self, label: str) -> int: ...
@@ -400,7 +401,11 @@ class Conversation:
             # No other question about that object (the human reading bars every
             # wording of a failed question): show it, where pointing is on; else
             # move on to another.
-            if self._point_at(reask_target):
+            # (after "which one?": no clearer words for it; after a reply about other
+            # objects: no clear words for it left)
+            said = "point_no_clearer" if announce else "point_indescribable"
+            why = "which_one" if announce else "indescribable"
+            if self._point_at(reask_target, why, said):
                 return
             selection = self.engine.ask()
         if selection is None:
@@ -424,7 +429,7 @@ class Conversation:
         if outcome == "redirected" and self._repeat(turn, if_still_asked=True):
             return  # the reply was about other objects: the same question, if it stands
         if outcome == "redirected":
-            self.engine.fail(outcome)  # its words no longer fit: other words for the object
+            self.engine.withdraw()  # its words no longer fit: other words for the object
         if turn.pointed is not None and outcome not in ("answered", "redirected"):
             self._point_declined.add(target)  # pointing did not help: never again
         elif outcome == "ambiguous" and self._point_after_which_one(turn):
@@ -460,18 +465,20 @@ class Conversation:
 
     # ---- pointing (Policy.point): the observers draw the mark, the loop asks
 
-    def point(self, target: int, type_: str, why: str) -> bool:
+    def point(self, target: int, type_: str, why: str, said: str | None = None) -> bool:
         """Mark `target` in the picture and ask about "the object I marked".
 
         The "point" line carries a `Pointing` view for the display (which draws
         the mark) and the log; the question is posed and counted like any
-        other. False when the run is over (the engine poses no more questions).
+        other. `said` is the phrase that says why (phrases.toml, "point_<why>"
+        by default). False when the run is over (the engine poses no more
+        questions).
         """
         selection = self.engine.point(_pointed_query(target, type_))
         if selection is None:
             return False
         self.last_selection = selection
-        self.say("point", phrases.line(f"point_{why}"), Pointing(target, why))
+        self.say("point", phrases.line(said or f"point_{why}"), Pointing(target, why))
         self.say("question", selection.query.text)
         # After "which one?" it is a re-ask about the same object; else a first question.
         self._turn = _Turn(selection, why == "which_one", self.clock(), pointed=why)
@@ -495,11 +502,11 @@ class Conversation:
             return False
         return self.point(target, turn.selection.query.type, "which_one")
 
-    def _point_at(self, target: int) -> bool:
+    def _point_at(self, target: int, why: str, said: str) -> bool:
         """Point at an object words failed for, unless pointing is off or failed on it."""
         if not self.policy.point or self.quit_requested or target in self._point_declined:
             return False
-        return self.point(target, "object", "which_one")
+        return self.point(target, "object", why, said)
 
     def _point_at_indescribable(self) -> bool:
         """No clear question is left: point at an object no words can name, if any."""
@@ -696,9 +703,18 @@ class Conversation:
     def _fresh_reply(self, turn: _Turn, text: str, parse: Parse) -> Repair | None:
         """A denial that says what it is instead ("no, it's pink"), as a reply of its own."""
         from curiobot.chat import repair
+        from curiobot.core.answer import Answer
 
         kb = self.engine.kb
-        answer = answer_of(parse, kb.features)
+        found = answer_of(parse, kb.features)
+        # Only labels it knows: a new word beside a "no" is no answer ("no, looking closer
+        # it's not"), and asking about it would be a check about a check.
+        answer = Answer(
+            tuple(p for p in found.features if p[1] not in parse.new_words),
+            None if found.object in parse.new_words else found.object,
+        )
+        if answer.is_empty:
+            return None
         target = turn.selection.query.target
         if all(kb.feature_label(target, f) == label for f, label in answer.features) and (
             answer.object is None or answer.object == kb.label_of(target)

@@ -337,7 +337,8 @@ def verdict(check: Check, parse: Parse) -> tuple[str, str | None]:
     if check.kind == HEDGE:
         agrees = said is None or said in check.labels or said == " ".join(check.labels)
         if parse.polarity == "yes" or parse.intent == "affirm":
-            return ("yes", None) if agrees else ("no", None)
+            # "yes, looking closer it is": a word no label is, beside a yes, is no label
+            return ("yes", None) if agrees or said in parse.new_words else ("no", None)
         if parse.polarity == "no" or parse.intent == "deny":
             return "no", None
         if said is not None and not parse.negated:

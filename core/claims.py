@@ -169,8 +169,8 @@ def fits_target(
     teaches ("the leftmost circle" of an object whose shape is unknown), so
     only a held label that differs rules it out.
     """
-    if d.plural or d.other:
-        return False
+    if d.other:
+        return False  # ("both circles" may be the target and another: the plural is no bar)
     mask = _mask(kb, d, scope, th, lenient=True)
     return mask is not None and bool(mask[kb.index_of(scope.target)])
 

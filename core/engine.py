@@ -342,6 +342,14 @@ class Engine:
         self._pending = None
         return self._pose(rows[same[:1]], types[same[:1]])
 
+    def withdraw(self) -> None:
+        """Let go of the pending question without failing it: its reply changed what the
+        robot knows of other objects, so its words may no longer fit, but nothing says
+        the object cannot be asked about (a failed question would bar it)."""
+        if self._pending is None:
+            raise KnowledgeError("no question is pending")
+        self._pending = None
+
     def fail(self, outcome: str) -> None:
         """Mark the pending question failed with an outcome such as "ambiguous"."""
         if self._pending is None:

@@ -232,7 +232,9 @@ class Templates:
         adjectives = [by_name[f.name] for f in said if not f.is_noun]
         nouns = [by_name[f.name] for f in said if f.is_noun]
         if OBJECT in by_name:
-            nouns.append(by_name[OBJECT])
+            # A name of its own ("mug") names the thing: it takes the noun's place, and
+            # says no less (an object label belongs to its combination of instances).
+            nouns = [by_name[OBJECT]]
         if len(nouns) > 1:
             raise KnowledgeError(f"cannot phrase a description with two nouns: {parts}")
         words = " ".join([*adjectives, nouns[0] if nouns else self.noun])

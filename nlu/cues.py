@@ -73,6 +73,8 @@ class Referents:
     plurals: frozenset[str] = frozenset()
     others: frozenset[str] = frozenset()
     world: frozenset[str] = frozenset()
+    asides: frozenset[str] = frozenset()
+    person_verbs: frozenset[str] = frozenset()
     relations: Mapping[str, str] = field(default_factory=dict)
 
 
@@ -183,6 +185,8 @@ def _referents(section: Mapping[str, object]) -> Referents:
             "plurals",
             "others",
             "world",
+            "asides",
+            "person_verbs",
         )
     }
     table = _section(section, "relations")

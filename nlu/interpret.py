@@ -97,6 +97,8 @@ _LISTING = frozenset({"or", "nor"})
 _DENY = frozenset({"deny"})
 _AFFIRM = frozenset({"affirm"})
 MAX_RUN = 3
+#: Correction cues that report an earlier answer rather than give one.
+_REPORTS = frozenset({"i said"})
 #: Frame words after a new word that make it a color ("a mauve colour", "mauve colored").
 _COLOR_WORDS = frozenset({"color", "colors", "colored"})
 #: Label roles that are not a feature's label: lexicon terms of their own kinds.
@@ -339,6 +341,10 @@ class _Reader:
 
     def thing(self, run: Sequence[Item], position: int, kind: Kind) -> Said | None:
         """A shape or an object: a novel word to confirm, or an English noun."""
+        if any(it.verb for it in run):
+            return None  # "getting coffee": a doing, not a name
+        if len(run) == 1 and len(run[0].text) < 3:
+            return None  # "ha", "ok", "x": too short to be a name of its own
         if len(run) == 1 and run[0].role == "novel":
             return Said(position, kind, run[0].text, False, True, "unconfirmed")  # "a flurbo"
         if any(it.role == "novel" for it in run) or not run[-1].noun:
@@ -612,8 +618,10 @@ def _clause_referents(
             context.relations if context is not None else frozenset(),
             context.order if context is not None else None,
         )
-        refs[start:] = [ref] * (n - start)
         a, b = start + subject.start, start + subject.end
+        if person is not None and a <= person < b:
+            person = None  # "you marked the green one": the words name the object, not you
+        refs[start:] = [ref] * (n - start)
         if ref.kind != "target":
             described[a:b] = [True] * (b - a)
         if subject.kind == "current":
@@ -771,6 +779,7 @@ def interpret(
     #: circle is blue"), with that description; and those under "this one".
     described_target: dict[int, Referent] = {}
     explicit: set[int] = set()
+    clause_of: dict[int, int] = {}  # token position -> clause index
     about_nobody = False
     carried = False  # a negation still open at the end of the clause before
     chain = TARGET  # the referent a clause without a subject goes on with
@@ -807,8 +816,16 @@ def interpret(
         for k, item in enumerate(kept):
             if _is_cue(item, "retraction"):
                 negated[:k] = [True] * k  # "I said star by mistake": star taken back
+            elif _is_cue(item, "correction", _REPORTS):
+                # "I said red, but ...": what was said before, reported, not said now (up
+                # to a new assertion: "I said yellow and it's actually brown")
+                for j in range(k + 1, len(kept)):
+                    if kept[j].kind == "cue" and kept[j].role in ("assertion", "correction"):
+                        break
+                    negated[j] = True
         for item, ref in zip(kept, kept_refs, strict=True):
             segments.setdefault(ref, _Segment([], [])).items.append(item)
+            clause_of[item.start] = i
             if item.kind in ("word", "cue") and item.text == "or":
                 or_words.append(item.start)
         for s in _labels_of(kept, negated, lexicon):
@@ -831,7 +848,7 @@ def interpret(
         # Words outside the lexicon name the target only: what a reply says of other
         # objects is learned from known labels, never from a new word.
         own = [(it, n) for it, n, r in zip(kept, negated, kept_refs, strict=True) if r == TARGET]
-        if own:
+        if own and not _vetoed(kept):  # the whole clause vetoes: "let me count" names nothing
             segments[TARGET].said.extend(
                 _open_vocabulary([it for it, _ in own], [n for _, n in own], reader)
             )
@@ -865,6 +882,11 @@ def interpret(
         if has_said_after(said, back)
         else target_items
     )
+    # A hedge counts in a clause that gives the target's labels, or next to one:
+    # "before I forget, the last one was ..." hedges nothing.
+    answering = {clause_of.get(s.position, -1) for s in said}
+    near = {c + d for c in answering for d in (-1, 0, 1)}  # "I think... red", "red, I guess"
+    standing = [it for it in standing if it.kind == "label" or clause_of.get(it.start) in near]
     hedged = _hedged(standing) or "dont_know" in _cue_roles(standing)
     choice_kinds: dict[str, tuple[str, ...]] = {}
     unsure = False
@@ -904,6 +926,9 @@ def interpret(
         for claim in [_claim(ref, segment, lexicon)]
         if claim is not None
     )
+    if target_description is not None and target_description.plural and features:
+        # "both circles are green": the circle asked about, and the others it names
+        claims += (Claim("other", features=features, description=target_description),)
     has_label = obj is not None or bool(features)
     gives = (
         has_label

@@ -103,6 +103,7 @@ class Item:
     new: bool = False  # label: a color name outside the lexicon ("burnt orange")
     near: frozenset[str] = frozenset()  # word: label kinds it is a near miss of ("stay")
     plural: bool = False  # label: said in the plural ("circles"): more than one object
+    verb: bool = False  # word: an -ing form of an English verb ("getting"), no name
 
 
 class Pipeline:
@@ -456,7 +457,16 @@ class Pipeline:
             noun=role == "content" and self.vocab.is_noun(text, lemma),
             adjective=role == "content" and self.vocab.is_adjective(text),
             near=self._near(text) if role == "content" else frozenset(),
+            verb=role == "content" and self._gerund(text),
         )
+
+    def _gerund(self, word: str) -> bool:
+        """Whether a word is the -ing form of an English verb: "getting", "making"."""
+        if not word.endswith("ing") or len(word) < 6:
+            return False
+        stem = word[:-3]
+        forms = (stem, stem + "e", stem[:-1] if stem[-1:] == stem[-2:-1] else "")
+        return any(form and len(form) > 2 and self.vocab.is_word(form) for form in forms)
 
     def _near(self, word: str) -> frozenset[str]:
         """The label kinds an English word is a near miss of ("stay" is one edit from star)."""

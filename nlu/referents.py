@@ -59,6 +59,8 @@ _PLURAL_HEADS = frozenset({"ones", "objects", "things", "shapes"})
 _LINKS = frozenset({"in", "at", "on", "of", "from", "to", "the", "a", "an", "with"})
 #: Words that only stress a description: "the one right next to it", "the thing just above it".
 _STRESS = frozenset({"just", "right", "directly", "immediately", "exactly", "very", "all"})
+#: Relative clauses a description may hold: "that star you mentioned".
+_RELATIVE = frozenset({"you mentioned", "you said", "you asked about"})
 #: Modifiers a description may hold that name no place of their own ("in the corner").
 _PLACELESS = frozenset({"corner", "side", "in the corner"})
 #: Existential openings after a place or a relation ("above that there's a star").
@@ -96,6 +98,8 @@ class Subject:
     thing: str | None = None
     #: "there's a heart to the left of it": an anaphor after it is the anchor again.
     existential: bool = False
+    #: Opened by "fyi", "btw": said in passing, so of another object than the one asked.
+    aside: bool = False
 
 
 @dataclass(frozen=True)
@@ -168,7 +172,7 @@ def _leading(items: Sequence[Item], book: CueBook) -> int:
     while k < len(items):
         item = items[k]
         if (item.kind == "cue" and item.role in _LEADING_ROLES) or (
-            item.kind in ("word", "cue") and item.text in ref.leads
+            item.kind in ("word", "cue") and item.text in ref.leads | ref.asides
         ):
             k += 1
         elif (
@@ -366,6 +370,14 @@ def read_subject(items: Sequence[Item], marks: Sequence[bool], book: CueBook) ->
     `marks` says which items belong to a landmark's noun phrase ("the star" of
     "next to the star"): their labels describe the landmark.
     """
+    subject = _read_subject(items, marks, book)
+    k = _leading(items, book)
+    if subject is not None and any(it.text in book.referents.asides for it in items[:k]):
+        return replace(subject, aside=True)
+    return subject
+
+
+def _read_subject(items: Sequence[Item], marks: Sequence[bool], book: CueBook) -> Subject | None:
     k = _leading(items, book)
     n = len(items)
     if k >= n:
@@ -373,6 +385,12 @@ def read_subject(items: Sequence[Item], marks: Sequence[bool], book: CueBook) ->
     first = items[k]
     if first.kind == "cue" and first.role == "previous":
         return Subject("previous", k, k + 1)
+    pair = " ".join(it.text for it in items[k : k + 2])
+    if pair in book.referents.current and k + 2 <= n:
+        # "current one: blue square", "you marked the green one"
+        if k + 2 == n or _is_copula(items[k + 2], book, _next(items, k + 2)):
+            return Subject("current", k, min(n, k + 3) if k + 2 < n else k + 2)
+        return Subject("current", k, k + 2)
     if _is_current(first, book) and first.kind == "cue" and first.role == "assertion":
         return Subject("current", k, k + 1)  # "this is"
     if _is_anaphor(first, book) and first.kind == "cue" and first.role == "assertion":
@@ -399,13 +417,14 @@ def _existential(
     alone. Without such a relation it is no subject ("there's a red circle").
     """
     j = k + 1
-    while j < len(items) and items[j].kind == "label":
-        j += 1
-    if (
-        j == k + 1
-        or j >= len(items)
-        or not (items[j].kind == "cue" and items[j].role == "relation")
+    labels = 0
+    while j < len(items) and (
+        items[j].kind == "label" or items[j].text in _HEADS or items[j].text in _STRESS
     ):
+        labels += items[j].kind == "label"
+        j += 1
+    relation = j < len(items) and items[j].kind == "cue" and items[j].role == "relation"
+    if not labels or not relation:
         return None
     draft = _Draft([], [])
     end = _relation(draft, items, j, marks, book)
@@ -425,15 +444,17 @@ def _relational(
         return None
     n = len(items)
     end = j
-    if j < n and (
-        (items[j].kind == "cue" and items[j].text in _EXISTENTIAL)
-        or _is_copula(items[j], book, _next(items, j))
+    held = items[j - 1].kind == "cue" and items[j - 1].role == "assertion"  # "next to it is"
+    if held or j >= n:
+        pass
+    elif (items[j].kind == "cue" and items[j].text in _EXISTENTIAL) or _is_copula(
+        items[j], book, _next(items, j)
     ):
         end = j + 1
-    elif j < n and not (items[j].kind == "cue" and items[j].role == "assertion"):
-        return None  # "next to the star, red": the clause says its label, not its subject
-    elif j < n:
+    elif items[j].kind == "cue" and items[j].role == "assertion":
         end = j + 1  # "next to it, it's a square" is the same
+    elif draft.anchor != "target" or not (items[j].kind == "label" or items[j].text in ("a", "an")):
+        return None  # "next to the star, red": the clause says its label, not its subject
     return Subject("described", k, end, draft.done(items[k:j]))
 
 
@@ -471,10 +492,17 @@ def _described(
                 return None  # "the tall one": a description we cannot resolve... nor skip
         elif item.kind in ("cue", "word") and item.text in _STRESS:
             pass  # "the one right next to it"
+        elif item.kind == "cue" and item.text in _RELATIVE:
+            pass  # "that star you mentioned"
         elif item.kind == "cue" and item.role == "correction":
             pass  # "the arrow actually is ..."
         elif item.kind in ("cue", "word") and item.text in _HEADS:
             draft.plural |= item.text in _PLURAL_HEADS
+            if draft.thing is not None:
+                # "the closest one": the noun before a head word only modifies it, in
+                # ways no description here resolves; the head names what it is
+                draft.thing = None
+                draft.related = True
         elif item.kind in ("cue", "word") and item.text in ref.plurals:
             draft.plural = True
         elif item.kind in ("cue", "word") and item.text in ref.others:
@@ -541,6 +569,8 @@ def person_start(items: Sequence[Item], book: CueBook) -> int | None:
                 return k
             if later.kind == "cue" and later.role == "meta":
                 return k  # "my eyes are brown", "my screen is small"
+            if later.text in book.referents.person_verbs:
+                return k  # "I have a red car", "I like triangles"
             if later.kind == "label" or (later.kind == "cue" and later.role != "frame"):
                 break
     return None
@@ -600,7 +630,9 @@ def decide(
             return Referent("other", d)  # "bottom left is ..." on a question about the top right
         if not (d.other or d.plural):
             return described_target(d)  # "bottom left is ..." on a question about the bottom left
-    if d.other or d.plural or target_named:
+    if d.plural and not d.other and d.labels and set(d.labels) <= question_labels:
+        return described_target(d)  # "both circles are green": the circle asked about too
+    if d.other or d.plural or target_named or subject.aside:
         return Referent("other", d)
     return described_target(d)
 

@@ -174,6 +174,12 @@ class VerifyingEngine:
         self.posed += 1
         return self._pending.selection
 
+    def withdraw(self) -> None:
+        """Let go of the pending question, unfailed (see Engine.withdraw)."""
+        if self._pending is None:
+            self.engine.withdraw()
+        self._pending = None
+
     def tell(self, answer: Answer, *, target: int | None = None) -> Update:
         """Apply an answer: to the real engine, or as a vote on a verified instance."""
         if self._pending is None:

@@ -283,3 +283,28 @@ def test_the_wrapper_hands_on_what_it_does_not_change() -> None:
     assert wrapper.indescribable() == inner.indescribable()
     with pytest.raises(AttributeError):
         _ = wrapper.no_such_thing  # type: ignore[attr-defined]
+
+
+def test_a_correction_that_changes_the_question_asks_about_the_object_in_other_words() -> None:
+    """The green oval corrected to blue makes "the blue object" fit three objects: the
+    robot asks about its object again in words that still fit, and points at nothing."""
+    options = ChatOptions(scene="scene12", semantics="human")
+    kb = knowledge_base(_scene12("human").perceived, options, None)  # type: ignore[attr-defined]
+    conversation = Conversation(
+        Robot(Engine(kb, "proposed", seed=0, reading="human"), load_parser()),
+        [],
+        Policy(point=True),
+    )
+    conversation.start()
+    for reply in ("a red octagon", "a grey square", "a brown moon", "a green oval"):
+        conversation.receive(Reply(reply))
+    pending = conversation.pending
+    assert pending is not None and pending.query.text == "What is the shape of the blue object?"
+    conversation.receive(Reply("no, the last one was blue"))
+    lines = conversation.receive(Reply("yes"))
+    assert [line.kind for line in lines] == ["learned", "question"]
+    assert lines[0].text.startswith("Changed: the green oval is a blue oval now")
+    again = conversation.pending
+    assert again is not None and again.query.target == pending.query.target
+    assert again.query.text != pending.query.text and "marked" not in again.query.text
+    assert [r.outcome for r in conversation.records[-2:]] == ["redirected", "confirmed"]

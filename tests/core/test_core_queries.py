@@ -275,3 +275,14 @@ def test_incremental_index_equals_a_fresh_one(truth, data) -> None:
                 kb.forget(label)
         index.sync()
         assert _signature(index) == _signature(CandidateIndex(kb))
+
+
+def test_a_name_of_its_own_takes_the_nouns_place_in_a_description() -> None:
+    """An object labeled "mug" whose shape is known too is "the black mug", not an error
+    (a knowledge file holding both once stopped every session at its first question)."""
+    from curiobot.core.features import DEFAULT_FEATURES
+    from curiobot.core.queries import templates
+
+    parts = (("color", "black"), ("shape", "oval"), ("object", "mug"))
+    assert templates().head(DEFAULT_FEATURES, parts) == "black mug"
+    assert templates().head(DEFAULT_FEATURES, (("object", "mug"),)) == "mug"

@@ -1,11 +1,11 @@
 """Replies read as claims about referents: the development tables, row by row, and the
 held-out table's score.
 
-claims_tuning.tsv and claims_tuning2.tsv were written blind (by people who had
-not read nlu/) and are tuned on: every row is a test, and rows that fail stay
-in the file as strict xfails with a reason. claims_heldout.tsv was written blind too and is never
-tuned on: only its score is tested, against the floor it was first measured
-at, so that a change cannot quietly make it worse.
+claims_tuning.tsv, claims_tuning2.tsv and claims_tuning3.tsv were written blind
+(by people who had not read nlu/) and are tuned on: every row is a test, and
+rows that fail stay in the file as strict xfails with a reason.
+claims_heldout.tsv was written blind too and is never tuned on: only its score
+is tested, against a floor, so that a change cannot quietly make it worse.
 """
 
 from __future__ import annotations
@@ -15,14 +15,15 @@ from claims_table import ClaimRow, asserted_elsewhere, grade, read_claims
 
 from curiobot.nlu import Parser
 
-TUNING = read_claims("claims_tuning.tsv") + read_claims("claims_tuning2.tsv")
+TUNING = [row for name in ("claims_tuning.tsv", "claims_tuning2.tsv", "claims_tuning3.tsv")
+          for row in read_claims(name)]  # fmt: skip
 HELDOUT = read_claims("claims_heldout.tsv")
 
-#: The held-out table's score when it was first measured (242 of 262 rows right,
-#: 10 rows teaching the target a label the reply did not assert of it). A floor
-#: against regressions; the goal is 98% and none.
-HELDOUT_RIGHT = 242
-HELDOUT_LEAKS = 10
+#: The held-out table's score as last measured (first 242 of 262 rows right and 10
+#: teaching the target a label the reply did not assert of it; after tuning on two
+#: more blind tables, 249 and 3). A floor against regressions; the goal is 98% and none.
+HELDOUT_RIGHT = 249
+HELDOUT_LEAKS = 3
 
 
 def _vocabulary(parser: Parser) -> frozenset[str]:
