@@ -13,6 +13,7 @@ from __future__ import annotations
 import shlex
 import shutil
 import tempfile
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -61,16 +62,22 @@ def replay_file(path: str | Path) -> ReplayResult:
 
 
 def _replay(transcript: Transcript, work: Path) -> ReplayResult:
+    from curiobot.chat import transcript as transcripts
+
     header = dict(transcript.header)
     kb_path = _knowledge_file(transcript, header, work)
     human: ScriptedHuman | None = None
     summary: Summary | None = None
+    deadline = time.monotonic() + transcripts.TRANSCRIPT_BUDGET
     try:
         while True:
+            if human is not None:  # a restart: its scene may be the slow part
+                assert human.restart is not None
+                human.check_budget(human.restart.line)
             engine, conversation = _session(transcript, header, kb_path, work)
             state = _state_of(engine, conversation.engine)
             if human is None:
-                human = ScriptedHuman(transcript, state)
+                human = ScriptedHuman(transcript, state, deadline=deadline)
             else:
                 human.resume(state)
             summary = conversation.run(human)

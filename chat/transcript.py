@@ -10,6 +10,7 @@ speaking the human lines and checking everything else as it goes.
 from __future__ import annotations
 
 import re
+import time
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,8 +24,16 @@ from curiobot.scenes.bundled import DEFAULT_SCENE, PAPER_KNOWS
 #: Seconds one `robot /regex/` may take to match a line. A transcript is
 #: untrusted input, and a pattern such as ^(\w+\s?)*$ can take exponential time.
 REGEX_TIMEOUT = 1.0
+#: The largest `robot /regex/` by `regex_size`: nested counted repeats multiply
+#: what the pattern compiles to ((?:(?:a{1000}){1000}){1000} is 10^9 and took
+#: 2.2 GB before a MemoryError), while this limit compiles in a few milliseconds.
+MAX_REGEX_SIZE = 20_000
 #: Transcripts are hand-written text; anything bigger is not one.
 MAX_TRANSCRIPT_BYTES = 5_000_000
+#: Seconds one transcript may run, restarts and all (a 5 MB transcript could
+#: restart on 1,000-object scenes 100,000 times). Checked before each session
+#: and each human line, so a run stops within one step of its budget.
+TRANSCRIPT_BUDGET = 120.0
 _NUMBER = re.compile(r"[0-9]{1,18}")
 
 #: Header keys and their defaults (the chat's defaults, SPEC section 3).
@@ -212,10 +221,7 @@ def _parse_step(path: Path, n: int, line: str) -> Step | None:
         if mode == "regex":
             if body.endswith("/") and len(body) > 1:
                 body = body[:-1]
-            try:
-                pattern = regex.compile(body)
-            except (regex.error, ValueError, OverflowError, RecursionError) as exc:
-                raise TranscriptError(f"{path}:{n}: bad regular expression: {exc}") from None
+            pattern = compile_pattern(path, n, body)
         return Step(n, "robot", mode, body, pattern)
     if m := _EXPECT.match(line):
         return _parse_assertion(path, n, m["text"].strip())
@@ -231,6 +237,96 @@ def _parse_step(path: Path, n: int, line: str) -> Step | None:
                 raise TranscriptError(f"{path}:{n}: restart: {problem}")
         return Step(n, "restart", "restart", overrides)
     return None
+
+
+def compile_pattern(path: Path, n: int, body: str) -> regex.Pattern[str]:
+    """A `robot /regex/` compiled within its budgets: a size limit, then the match timeout.
+
+    The size is checked before compiling (the compiler has no limit of its own);
+    a pattern under it that still takes longer than REGEX_TIMEOUT to compile is
+    refused as one that takes too long to match is.
+    """
+    size = regex_size(body)
+    if size > MAX_REGEX_SIZE:
+        raise TranscriptError(
+            f"{path}:{n}: the regular expression is too large (its repeats make about "
+            f"{size:,} steps; at most {MAX_REGEX_SIZE:,}); simplify it"
+        )
+    started = time.monotonic()
+    try:
+        pattern = regex.compile(body)
+    except (regex.error, ValueError, OverflowError, RecursionError, MemoryError) as exc:
+        raise TranscriptError(f"{path}:{n}: bad regular expression: {exc}") from None
+    if time.monotonic() - started > REGEX_TIMEOUT:
+        raise TranscriptError(
+            f"{path}:{n}: the regular expression took over {REGEX_TIMEOUT:g} s to compile; "
+            "simplify it"
+        )
+    return pattern
+
+
+_REPEAT = re.compile(r"\{([0-9]*)(?:,([0-9]*))?\}")
+
+
+def regex_size(pattern: str) -> int:
+    """An upper estimate of what a pattern compiles to: atoms, times their counted repeats.
+
+    Each atom (a character, an escape, a class) counts 1, a group the sum of
+    its parts, and a counted repeat {m,n} multiplies what it repeats by its
+    largest count; * + ? do not multiply (they loop). Alternatives add up. It
+    over-counts rather than under-counts, and stops counting past the limit.
+    """
+    cap = MAX_REGEX_SIZE + 1
+    totals = [0]  # the size of each open group so far
+    lasts = [0]  # the size of the last atom or group in it (what a repeat repeats)
+    i = 0
+    while i < len(pattern):
+        ch = pattern[i]
+        if ch == "\\":
+            i += 2
+            if pattern[i - 1 : i] in ("p", "P", "N", "x", "u", "U", "g", "k") and pattern[
+                i : i + 1
+            ] in ("{", "<"):
+                close = pattern.find("}" if pattern[i] == "{" else ">", i)
+                i = len(pattern) if close < 0 else close + 1
+            atom = 1
+        elif ch == "[":
+            i = _class_end(pattern, i)
+            atom = 1
+        elif ch == "(":
+            totals.append(0)
+            lasts.append(0)
+            i += 1
+            continue
+        elif ch == ")" and len(totals) > 1:
+            atom = totals.pop()
+            lasts.pop()
+            i += 1
+        elif ch == "{" and (m := _REPEAT.match(pattern, i)):
+            count = max(int(m[1] or 0), int(m[2] or 0), 1)
+            grown = min(lasts[-1] * count, cap)
+            totals[-1] = min(totals[-1] + grown - lasts[-1], cap)
+            lasts[-1] = grown
+            i = m.end()
+            continue
+        else:
+            atom = 1
+            i += 1
+        totals[-1] = min(totals[-1] + atom, cap)
+        lasts[-1] = atom
+    return min(sum(totals), cap)
+
+
+def _class_end(pattern: str, start: int) -> int:
+    """The index just past the character class that opens at `start`."""
+    i = start + 1
+    if pattern[i : i + 1] == "^":
+        i += 1
+    if pattern[i : i + 1] == "]":
+        i += 1  # a leading ] is a literal
+    while i < len(pattern) and pattern[i] != "]":
+        i += 2 if pattern[i] == "\\" else 1
+    return i + 1
 
 
 def _parse_assertion(path: Path, n: int, text: str) -> Step:
@@ -370,6 +466,8 @@ class ScriptedHuman:
     state: Callable[[], State]
     #: Set when the human left at a `restart` line; the runner starts a new session.
     restart: Step | None = None
+    #: time.monotonic() past which the transcript is over its budget (TRANSCRIPT_BUDGET).
+    deadline: float | None = None
     _index: int = 0
     _said: list[str] = field(default_factory=list)
     lines_heard: list[RobotLine] = field(default_factory=list)
@@ -384,7 +482,16 @@ class ScriptedHuman:
         human = self._run_until_human()
         if human is None:
             return None
+        self.check_budget(human.line)
         return Reply(human.text)
+
+    def check_budget(self, line: int) -> None:
+        """A TranscriptError once the transcript has run past its time budget."""
+        if self.deadline is not None and time.monotonic() > self.deadline:
+            raise TranscriptError(
+                f"{self.transcript.path}:{line}: the transcript ran past its time budget "
+                f"of {TRANSCRIPT_BUDGET:g} s; split it into shorter ones"
+            )
 
     def resume(self, state: Callable[[], State]) -> None:
         """Continue after a restart, in a new session."""
