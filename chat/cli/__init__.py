@@ -53,7 +53,20 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    """Run one subcommand; known errors become one line on stderr and exit 2."""
+    """Run one subcommand; known errors become one line on stderr and exit 2.
+
+    Ctrl-C at any moment of it, while the libraries are still being imported
+    too, is exit 130 (143 for SIGTERM) without a traceback.
+    """
+    from curiobot.chat.interrupts import exit_status  # the standard library only: quick
+
+    try:
+        return _main(argv)
+    except KeyboardInterrupt as exc:
+        return exit_status(exc)
+
+
+def _main(argv: Sequence[str] | None) -> int:
     from curiobot.chat.errors import UsageError
     from curiobot.core.errors import KnowledgeError
     from curiobot.scenes.model import SceneError
