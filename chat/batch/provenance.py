@@ -262,7 +262,12 @@ def markdown(doc: Mapping[str, Any]) -> str:
     sources = doc.get("sources") or []
     if sources:
         lines.append(f"- merged from {len(sources)} folders (provenance.json lists them)")
-    return "Provenance (details in provenance.json):\n\n" + "\n".join(lines) + "\n"
+    from curiobot.chat.sanitize import terminal_safe
+
+    # The command line and the versions come from files and argv: escapes shown, not sent.
+    return (
+        "Provenance (details in provenance.json):\n\n" + "\n".join(map(terminal_safe, lines)) + "\n"
+    )
 
 
 def differences(a: Mapping[str, Any], b: Mapping[str, Any]) -> list[str]:
