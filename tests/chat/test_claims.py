@@ -1,9 +1,10 @@
 """A reply is a set of claims, each about one referent: only the target's change the target.
 
 The property test builds replies from parts (an answer about the target, a
-negated label, a landmark, a second object, a correction of the last answer,
-chit-chat), plays them through the real conversation, parser and engine, and
-says "yes" to every check the robot asks, the most agreeable person there is.
+negated label, an echo of the question's landmark, a second object, a
+correction of the last answer, chit-chat), plays them through the real
+conversation, parser and engine, and says "yes" to every check the robot
+asks, the most agreeable person there is.
 Whatever the parts say of other referents, the target's labels end as they
 were or as the target's own part said. The scene has a color and a shape
 instance per object, so that no label reaches the target through an instance
@@ -34,36 +35,54 @@ from curiobot.scenes.perception import canonical_color_value, canonical_shape_de
 
 COLORS = ("blue", "brown", "grey", "green", "orange", "pink", "red", "yellow", "black")
 SHAPES = ("circle", "cross", "heart", "hexagon", "moon", "octagon", "star", "trapezoid", "triangle")
-#: The grid cell of each object of the scene below, as a reply names it.
+#: The cells of the grid, as a reply names them.
 PLACES = (
     "top left", "top center", "top right", "center left", "center", "center right",
     "bottom left", "bottom center", "bottom right",
 )  # fmt: skip
 
 
+#: Three objects in the top left cell, three in the center, three in the bottom right:
+#: a cell alone names none of them, so questions use landmarks.
+_XY = (
+    (60, 50), (150, 60), (100, 130), (270, 200), (370, 190), (320, 280),
+    (480, 360), (580, 350), (530, 440),
+)  # fmt: skip
+
+
+#: One object in the middle of each cell: a cell's name names it.
+_GRID = tuple((int(640 * (k % 3 + 0.5) / 3), int(480 * (k // 3 + 0.5) / 3)) for k in range(9))
+
+
 @cache
-def _scene() -> PerceivedScene:
-    """Nine objects, one per cell of the 3 x 3 grid, each of its own color and shape."""
-    objects = []
-    for k in range(9):
-        row, col = divmod(k, 3)
-        objects.append(
-            PerceivedObject(
-                id=k,
-                x=640 * (col + 0.5) / 3,
-                y=480 * (row + 0.5) / 3,
-                color_value=canonical_color_value(COLORS[k]),
-                shape_descriptor=canonical_shape_descriptor(SHAPES[k]),
-                color_instance=k,
-                shape_instance=k,
-                area=2000.0,
-            )
+def _scene(layout: tuple[tuple[int, int], ...] = _GRID) -> PerceivedScene:
+    """Nine objects, each of its own color and shape, where `layout` puts them."""
+    objects = [
+        PerceivedObject(
+            id=k,
+            x=float(x),
+            y=float(y),
+            color_value=canonical_color_value(COLORS[k]),
+            shape_descriptor=canonical_shape_descriptor(SHAPES[k]),
+            color_instance=k,
+            shape_instance=k,
+            area=2000.0,
         )
+        for k, (x, y) in enumerate(layout)
+    ]
     return PerceivedScene(width=640, height=480, objects=tuple(objects))
 
 
-def _conversation(knows: str = "") -> tuple[Conversation, KnowledgeBase]:
-    kb = KnowledgeBase.from_scene(_scene(), knows=knows)
+def _cell(layout: tuple[tuple[int, int], ...], oid: int) -> str:
+    """The grid cell an object lies in, as a reply names it ("top left")."""
+    x, y = layout[oid]
+    return PLACES[min(2, int(3 * y / 480)) * 3 + min(2, int(3 * x / 640))]
+
+
+def _conversation(
+    knows: str = "", layout: tuple[tuple[int, int], ...] = _GRID
+) -> tuple[Conversation, KnowledgeBase]:
+    kb = KnowledgeBase.from_scene(_scene(layout), knows=knows)
     engine = Engine(kb, "proposed", seed=0, reading="human")
     return Conversation(Robot(engine, load_parser()), [], Policy(point=True)), kb
 
@@ -96,17 +115,19 @@ _OTHER_PARTS = st.sampled_from(
         _Part("person", "I love {s}s"),
         _Part("person", "I'm wearing a {c} shirt today"),
         _Part("chat", "this is kind of fun"),
+        _Part("landmark", "next to the {landmark}"),
+        _Part("landmark", "the one left of the {landmark} I mean"),
     ]
 )
 
 
 @settings(
-    max_examples=60,
+    max_examples=80,
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow],
 )
 @given(
-    first=st.tuples(st.sampled_from(COLORS[:-1]), st.sampled_from(SHAPES)),
+    warmup=st.integers(1, 6),
     target=_TARGET_PARTS,
     target_labels=st.tuples(st.sampled_from(COLORS[:-1]), st.sampled_from(SHAPES)),
     others=st.lists(
@@ -114,17 +135,25 @@ _OTHER_PARTS = st.sampled_from(
         min_size=1,
         max_size=3,
     ),
+    layout=st.sampled_from([_GRID, _XY]),
 )
 def test_claims_about_other_referents_never_change_the_target(
-    first: tuple[str, str],
+    warmup: int,
     target: str,
     target_labels: tuple[str, str],
     others: list[tuple[_Part, str, str]],
+    layout: tuple[tuple[int, int], ...],
 ) -> None:
-    conversation, kb = _conversation()
+    conversation, kb = _conversation(layout=layout)
     conversation.start()
-    # A first answer, so that "the last one" names an object.
-    _answer_all(conversation, f"a {first[0]} {first[1]}")
+    # True answers first, so that "the last one" names an object and later questions
+    # name landmarks ("What is the label of the object below the red star?").
+    for _ in range(warmup):
+        asked = conversation.pending
+        if asked is None:
+            return
+        k = asked.query.target
+        _answer_all(conversation, f"a {COLORS[k]} {SHAPES[k]}")
     pending = conversation.pending
     if pending is None:
         return
@@ -132,10 +161,13 @@ def test_claims_about_other_referents_never_change_the_target(
     before = _labels(kb, oid)
     c, s = target_labels
     parts = [target.format(c=c, s=s)] if target else []
-    here = PLACES[oid]
+    here = _cell(layout, oid)
+    landmark = _landmark_words(kb, pending.query)
     for part, c2, s2 in others:
         place = next(p for p in PLACES if p != here and p[0] != here[0])  # never its cell
-        parts.append(part.text.format(c=c2, s=s2, place=place))
+        if part.kind == "landmark" and landmark is None:
+            continue  # the question names no landmark to echo
+        parts.append(part.text.format(c=c2, s=s2, place=place, landmark=landmark))
     reply = ", ".join(p for p in parts if p)
     _answer_all(conversation, reply)
     after = _labels(kb, oid)
@@ -147,6 +179,18 @@ def test_claims_about_other_referents_never_change_the_target(
     assert after[1] in allowed_shape, (reply, before, after)
     if after[2] is not None and before[2] is None:
         assert after[2] == f"{after[0]} {after[1]}", (reply, after)
+
+
+def _landmark_words(kb: KnowledgeBase, query: object) -> str | None:
+    """The words the question uses for its first landmark ("red heart"), if it has one."""
+    local = query.context.local  # type: ignore[attr-defined]
+    if not local:
+        return None
+    labels = dict(local[0].neighbor)
+    words = [labels[k] for k in ("color", "shape") if k in labels] or [labels.get("object", "")]
+    if "shape" not in labels and "object" not in labels:
+        words.append("object")
+    return " ".join(w for w in words if w)
 
 
 def _answer_all(conversation: Conversation, reply: str) -> list[str]:
