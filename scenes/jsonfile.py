@@ -211,6 +211,8 @@ def _range(what: str, minimum: float | None, maximum: float | None) -> str:
 
 
 def _bound(value: float | None) -> str:
+    if value is None:
+        return ""
     return f"{value:,}" if isinstance(value, int) else f"{value:g}"
 
 
