@@ -656,7 +656,7 @@ class Conversation:
         check = pending.current
         expect = "object" if check.feature == "object" else check.feature
         parse = self.robot.understand(reply, expect, check.text)
-        said, label = repair.verdict(check, parse)
+        said, label = repair.verdict(check, parse, reply.text)
         if said == "unclear":
             pending.unclear += 1
             self._unusable_replies += 1
@@ -697,6 +697,18 @@ class Conversation:
                 turn.repair = fresh
                 return self._ask_or_settle(turn)
             return self._settled(turn, pending)
+        if (
+            check.kind in (repair.CHOICE, repair.NEW_WORD)
+            and label
+            and label not in parse.new_words
+        ):
+            # "neither, it's a rectangle", "no, just pink": none of those, and what it is
+            key = "object" if check.feature == "object" else check.feature
+            if key == "object":
+                pending.object = label
+            else:
+                pending.features[key] = label
+            return self._ask_or_settle(turn)
         self._refused(check)
         return self._ask_or_settle(turn)
 

@@ -314,40 +314,64 @@ def _by_likeness(
     return tuple(label for _, label in sorted(scored, key=lambda p: p[0]))
 
 
-def verdict(check: Check, parse: Parse) -> tuple[str, str | None]:
-    """What a reply to a check says: ("yes", label), ("no", None) or ("unclear", None).
+#: Words that pick an option of a choice by its place ("the first one", "the second").
+_ORDINAL_PICKS = {"first": 0, "1st": 0, "former": 0, "second": 1, "2nd": 1, "latter": 1}
 
-    A yes/no check takes the reply's polarity (or an affirm / deny intent);
-    a reply that names the label again ("red, yes") is a yes. A choice takes
-    the label the reply names: one of the choices, or another said outright
-    ("neither, it's brown"); a plain "yes" to a single option takes it, a
-    plain "no" none of them.
+
+def named(check: Check, parse: Parse) -> str | None:
+    """The label a reply names for what a check asks about ("a star" for a shape, "a
+    red octagon" for an object): the object label, or its features in word order."""
+    if check.feature != "object":
+        return parse.label(check.feature)
+    if parse.object is not None:
+        return parse.object
+    return " ".join(label for _, label in parse.features) or None
+
+
+def verdict(check: Check, parse: Parse, text: str = "") -> tuple[str, str | None]:
+    """What a reply to a check says: ("yes", label), ("no", label) or ("unclear", None).
+
+    A yes/no check takes the reply's polarity (or an affirm / deny intent); a
+    reply that names the label asked about ("red, yes", "a star") is a yes,
+    one that names another ("yes, it's a hexagon", "blue") a no. A choice
+    takes the option the reply names, or picks by place ("the first one", in
+    `text`); a plain "yes" to a single option takes it. A "no" carries the
+    label the reply says it is instead ("neither, it's brown"), or None.
     """
-    said = parse.label(check.feature) if check.feature != "object" else parse.object
+    said = named(check, parse)
+    yes = parse.polarity == "yes" or parse.intent == "affirm"
+    no = parse.polarity == "no" or parse.intent == "deny" or text.lower().startswith("neither")
     if check.kind == CHOICE:
         if said in check.choices:
             return "yes", said
-        if said is not None and not parse.hedged and parse.intent == "answer":
-            return "yes", said  # "neither, it's brown": the label it is, said outright
-        if len(check.choices) == 1 and (parse.polarity == "yes" or parse.intent == "affirm"):
+        words = text.lower().split()
+        picked = [_ORDINAL_PICKS[w] for w in words if w in _ORDINAL_PICKS]
+        if picked and picked[0] < len(check.choices) and said is None:
+            return "yes", check.choices[picked[0]]
+        if len(check.choices) == 1 and yes and said is None:
             return "yes", check.choices[0]
-        if parse.polarity == "no" or parse.intent == "deny":
-            return "no", None
-        return "unclear", None
+        if said is not None and not parse.hedged and parse.intent == "answer":
+            return "no", said  # "neither, it's brown": none of them, and what it is
+        return ("no", None) if no else ("unclear", None)
+    if check.kind == NEW_WORD:
+        word = check.given or ""
+        if word in (*parse.unconfirmed.get(check.feature), *parse.new_words) and not no:
+            return "yes", word  # "blorange": the word again
     if check.kind == HEDGE:
-        agrees = said is None or said in check.labels or said == " ".join(check.labels)
-        if parse.polarity == "yes" or parse.intent == "affirm":
+        asked = " ".join(check.labels)
+        agrees = said is None or said in check.labels or said == asked
+        if yes:
             # "yes, looking closer it is": a word no label is, beside a yes, is no label
-            return ("yes", None) if agrees or said in parse.new_words else ("no", None)
-        if parse.polarity == "no" or parse.intent == "deny":
-            return "no", None
+            return ("yes", None) if agrees or said in parse.new_words else ("no", said)
+        if no:
+            return "no", said
         if said is not None and not parse.negated:
-            return ("yes", None) if agrees else ("no", None)  # "a brown moon": the same again
+            return ("yes", None) if agrees else ("no", said)  # "a brown moon": the same again
         return "unclear", None
-    if parse.polarity == "yes" or parse.intent == "affirm":
-        return ("yes", check.given) if said in (None, check.given) else ("no", None)
+    if yes:
+        return ("yes", check.given) if said in (None, check.given) else ("no", said)
     if said == check.given and not parse.negated:
         return "yes", check.given
-    if parse.polarity == "no" or parse.intent == "deny" or said is not None:
-        return "no", None
+    if no or said is not None:
+        return "no", said if said != check.given else None
     return "unclear", None

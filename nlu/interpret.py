@@ -816,7 +816,8 @@ def interpret(
         for k, item in enumerate(kept):
             if _is_cue(item, "retraction"):
                 negated[:k] = [True] * k  # "I said star by mistake": star taken back
-            elif _is_cue(item, "correction", _REPORTS):
+            elif _is_cue(item, "correction", _REPORTS) and i < len(clauses) - 1:
+                # ("I said red" alone insists on red; "I said red, but ..." reports it)
                 # "I said red, but ...": what was said before, reported, not said now (up
                 # to a new assertion: "I said yellow and it's actually brown")
                 for j in range(k + 1, len(kept)):
