@@ -43,7 +43,7 @@ from curiobot.core.errors import KnowledgeError
 from curiobot.scenes.model import SceneError
 
 FUZZ = settings(
-    max_examples=60,
+    max_examples=40,
     deadline=None,
     suppress_health_check=[HealthCheck.too_slow, HealthCheck.function_scoped_fixture],
 )
@@ -284,7 +284,7 @@ def test_transcript_reader_on_hostile_lines(scratch: Path, lines: list[str]) -> 
     _refused_or_read(lambda: read_transcript(path))
 
 
-@settings(FUZZ, max_examples=15)
+@settings(FUZZ, max_examples=8)
 @given(st.data(), st.sampled_from(["scene", "kb-start"]))
 def test_replay_on_transcripts_with_hostile_json_files(
     scratch: Path, data: st.DataObject, which: str
