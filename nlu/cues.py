@@ -73,6 +73,7 @@ class Referents:
     plurals: frozenset[str] = frozenset()
     others: frozenset[str] = frozenset()
     world: frozenset[str] = frozenset()
+    canvas: frozenset[str] = frozenset()
     asides: frozenset[str] = frozenset()
     person_verbs: frozenset[str] = frozenset()
     relations: Mapping[str, str] = field(default_factory=dict)
@@ -185,6 +186,7 @@ def _referents(section: Mapping[str, object]) -> Referents:
             "plurals",
             "others",
             "world",
+            "canvas",
             "asides",
             "person_verbs",
         )

@@ -50,7 +50,7 @@ later clause answers anyway ("oh, you mean the blue one: a blue trapezoid").
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Literal
 
 from curiobot.nlu.cues import CueBook
@@ -97,6 +97,10 @@ _LISTING = frozenset({"or", "nor"})
 _DENY = frozenset({"deny"})
 _AFFIRM = frozenset({"affirm"})
 MAX_RUN = 3
+#: Words that name what a question asks for ("what shape"), by the feature they name.
+_KIND_WORDS = {"shape": "shape", "shapes": "shape", "color": "color", "colors": "color"}
+#: Hedge cues that, after a label, compare it rather than hedge it.
+_LIKE = frozenset({"like a", "like an", "like"})
 #: Correction cues that report an earlier answer rather than give one.
 _REPORTS = frozenset({"i said"})
 #: Frame words after a new word that make it a color ("a mauve colour", "mauve colored").
@@ -560,6 +564,9 @@ class _ClauseRefs:
     refs: list[Referent]
     described: list[bool]
     current: list[bool]
+    #: The referent of an ellipsis ("so is the one above it"): the labels said just before
+    #: are said of it too.
+    elliptic: Referent | None = None
 
 
 def _clause_referents(
@@ -595,6 +602,7 @@ def _clause_referents(
         if q and _is_word(it, _JOINERS) and not _is_cue(items[q - 1], "relation")
     ]  # not "below and to the right of"
     ref = chain
+    elliptic: Referent | None = None
     anchor_back: Referent | None = None  # "there's a heart left of it and it's ...": "it"
     for start in starts:
         subject = read_subject(items[start:], marks[start:], cues)
@@ -606,7 +614,8 @@ def _clause_referents(
                 refs[start:] = [ref] * (n - start)
             continue
         named = target_named or any(
-            it.kind == "label" and r == TARGET for it, r in zip(items[:start], refs, strict=False)
+            it.kind == "label" and r.kind == "target"
+            for it, r in zip(items[:start], refs, strict=False)
         )
         ref = decide(
             subject,
@@ -627,6 +636,8 @@ def _clause_referents(
         if subject.kind == "current":
             current[a:] = [True] * (n - a)
         anchor_back = TARGET if subject.existential else None
+        if subject.elliptic:
+            elliptic = ref
         if person is not None and person >= start:
             refs[person:] = [NOBODY] * (n - person)
     for q, item in enumerate(items):
@@ -655,7 +666,7 @@ def _clause_referents(
             # "the star is above it and it's green": back to the object asked about
             refs[q:] = [TARGET] * (n - q)
             break
-    return _ClauseRefs(refs, described, current)
+    return _ClauseRefs(refs, described, current, elliptic)
 
 
 def _explicit_target_wins(
@@ -734,8 +745,20 @@ def _cue_roles(items: Sequence[Item]) -> set[str]:
 
 
 def _hedged(items: Sequence[Item]) -> bool:
-    roles = _cue_roles(items)
-    return "hedge" in roles or any(it.hedged for it in items if it.kind == "label")
+    """Whether items hold a hedge of an answer: not "kind of fun" (a remark), nor
+    "octagon like a stop sign" (a comparison after the label)."""
+    for k, item in enumerate(items):
+        if item.kind == "label" and item.hedged:
+            return True
+        if not _is_cue(item, "hedge"):
+            continue
+        after = items[k + 1] if k + 1 < len(items) else None
+        if after is not None and _is_cue(after, "chitchat"):
+            continue
+        if item.text in _LIKE and k and items[k - 1].kind == "label":
+            continue
+        return True
+    return False
 
 
 def _claim(ref: Referent, segment: _Segment, lexicon: Lexicon) -> Claim | None:
@@ -780,6 +803,7 @@ def interpret(
     described_target: dict[int, Referent] = {}
     explicit: set[int] = set()
     clause_of: dict[int, int] = {}  # token position -> clause index
+    last_said: list[Said] = []  # what the clause before asserted, of whomever
     about_nobody = False
     carried = False  # a negation still open at the end of the clause before
     chain = TARGET  # the referent a clause without a subject goes on with
@@ -816,6 +840,12 @@ def interpret(
         for k, item in enumerate(kept):
             if _is_cue(item, "retraction"):
                 negated[:k] = [True] * k  # "I said star by mistake": star taken back
+            elif _is_cue(item, "previous") and item.text.startswith("what i"):
+                # "what I called a square is really a rectangle": square is the old label
+                for j in range(k + 1, len(kept)):
+                    if kept[j].kind != "label" and kept[j].text not in ("a", "an", "the"):
+                        break
+                    negated[j] = True
             elif _is_cue(item, "correction", _REPORTS) and i < len(clauses) - 1:
                 # ("I said red" alone insists on red; "I said red, but ..." reports it)
                 # "I said red, but ...": what was said before, reported, not said now (up
@@ -829,8 +859,16 @@ def interpret(
             clause_of[item.start] = i
             if item.kind in ("word", "cue") and item.text == "or":
                 or_words.append(item.start)
+        if found.elliptic is not None and last_said:
+            # "red, and so is the one above it": red is said of that one too
+            ref = TARGET if found.elliptic.kind == "target" else found.elliptic
+            segment = segments.setdefault(ref, _Segment([], []))
+            segment.said.extend(replace(s, position=clause.items[0].start) for s in last_said)
+        clause_said: list[Said] = []
         for s in _labels_of(kept, negated, lexicon):
             ref = ref_at.get(s.position, TARGET)
+            if not s.negated and s.status == "asserted":
+                clause_said.append(s)
             if ref.kind == "none":
                 about_nobody = True
                 continue
@@ -854,9 +892,16 @@ def interpret(
                 _open_vocabulary([it for it, _ in own], [n for _, n in own], reader)
             )
         about_nobody |= any(r.kind == "none" for r in refs)
+        last_said = [s for s in clause_said if found.elliptic is None] or last_said
         chain = refs[-1] if refs and refs[-1].kind != "none" else TARGET
         repeated_only = [it for it, ok in zip(clause.items, keep, strict=True) if not ok]
-        if chain == TARGET and repeated_only and not any(it.kind == "label" for it in kept):
+        relational = any(_is_cue(it, "relation") for it in clause.items)
+        if (
+            chain == TARGET
+            and repeated_only
+            and not relational  # "below the cross..." restates the question, not its landmark
+            and not any(it.kind == "label" for it in kept)
+        ):
             # "pink star? the thing right of it ...": "it" is the landmark just repeated
             group = tuple((it.role, it.label) for it in repeated_only if _is_feature(it))
             if group and context is not None and context.is_landmark(group):
@@ -888,7 +933,20 @@ def interpret(
     answering = {clause_of.get(s.position, -1) for s in said}
     near = {c + d for c in answering for d in (-1, 0, 1)}  # "I think... red", "red, I guess"
     standing = [it for it in standing if it.kind == "label" or clause_of.get(it.start) in near]
-    hedged = _hedged(standing) or "dont_know" in _cue_roles(standing)
+    # Not knowing one feature is no doubt of another: "no idea what shape, but it's red".
+    said_kinds = {s.kind for s in said}
+    doubting = False
+    for it in standing:
+        if not _is_cue(it, "dont_know"):
+            continue
+        clause = clause_of.get(it.start)
+        about = {
+            _KIND_WORDS[other.text]
+            for other in items
+            if clause_of.get(other.start) == clause and other.text in _KIND_WORDS
+        }
+        doubting |= not about or bool(about & said_kinds)
+    hedged = _hedged(standing) or doubting
     choice_kinds: dict[str, tuple[str, ...]] = {}
     unsure = False
     for kind, labels in distinct.items():
@@ -927,9 +985,16 @@ def interpret(
         for claim in [_claim(ref, segment, lexicon)]
         if claim is not None
     )
-    if target_description is not None and target_description.plural and features:
+    for _position, ref in sorted(described_target.items()):
+        d = ref.description
+        if d is None or not d.plural:
+            continue
         # "both circles are green": the circle asked about, and the others it names
-        claims += (Claim("other", features=features, description=target_description),)
+        plural = [s for s in said if described_target.get(s.position) == ref and not s.negated]
+        labels = tuple((k, lab) for k, lab in features if any(s.label == lab for s in plural))
+        if labels:
+            claims += (Claim("other", features=labels, description=d),)
+        break
     has_label = obj is not None or bool(features)
     gives = (
         has_label
@@ -953,6 +1018,8 @@ def interpret(
         intent = "dont_know"
     elif negated_labels or any(_starts_clause(c, _DENY) for c in clauses):
         intent = "deny"  # "it's not red" rejects without answering; so does "nope"
+    elif "retraction" in all_roles:
+        intent = "deny"  # "the previous one was wrong"
     elif any(_starts_clause(c, _AFFIRM) for c in clauses):
         intent = "affirm"
     elif _bare_assertion(items):  # "it is", "it isn't": a yes or a no to "Is it red?"

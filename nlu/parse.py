@@ -112,7 +112,8 @@ class Description:
       "leftmost", rank 1; "the second one from the left", rank 2);
     - `relation` and `anchor`: a direction from another object ("left of",
       "right of", "above", "below", "beside", "near") and that object: "target"
-      (the one the clause before was about: "beside it"), "previous", or None
+      (the one the clause before was about: "beside it"), "landmarks" (the
+      objects named before: "between them"), "previous", or None
       when `anchor_labels` describe it ("next to the star");
     - `other`: it says it is not the object the reply was about ("the other one");
     - `plural`: it means more than one object ("the other circles", "both").
@@ -129,6 +130,8 @@ class Description:
     anchor_labels: tuple[tuple[str, str], ...] = ()
     other: bool = False
     plural: bool = False
+    #: An ordinal was said ("the first one"), so `rank` is the person's, not the default.
+    ordinal: bool = False
 
     def to_json(self) -> dict[str, object]:
         return {

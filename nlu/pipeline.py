@@ -320,7 +320,7 @@ class Pipeline:
                 if item is not None:
                     items.append(item)
         items.sort(key=lambda it: it.start)
-        return self._merge_color_names(self._repair_slots(items))
+        return self._merge_color_names(self._repair_slots(self._scene_sides(items)))
 
     def _class_matches(self, doc: Doc, named: bool = True) -> list[tuple[Any, int, int]]:
         """Matches of the class patterns; the token Matcher only runs where one may start."""
@@ -352,6 +352,29 @@ class Pipeline:
             first, last = kept[start], kept[end - 1] + 1
             if last - first > end - start:
                 out.append((strings[key], first, last))
+        return out
+
+    def _scene_sides(self, items: list[Item]) -> list[Item]:
+        """A relation onto the picture itself names a side of it: "at the center right of
+        the scene" is a place, one modifier ("center right"), not "right of" an object."""
+        canvas = self.cues.referents.canvas
+        out: list[Item] = []
+        for k, item in enumerate(items):
+            rest = [
+                it for it in items[k + 1 : k + 3] if not (it.kind == "cue" and it.text == "the")
+            ]
+            if item.kind == "cue" and item.role == "relation" and rest and rest[0].text in canvas:
+                words = [w for w in item.text.split() if w not in ("to", "the", "of", "from")]
+                start = item.start
+                before = out[-1] if out else None
+                if before is not None and before.role == "modifier" and before.end == item.start:
+                    words = [*before.text.split(), *words]
+                    start = before.start
+                    out.pop()
+                if words:
+                    out.append(Item("cue", start, item.end, " ".join(words), "modifier"))
+                    continue
+            out.append(item)
         return out
 
     def _repair_slots(self, items: list[Item]) -> list[Item]:

@@ -79,7 +79,13 @@ _EXTREMES = {
     "lowest": "bottom",
 }  # fmt: skip
 #: Ordinals of a description ("the second one from the left"); "first" is rank 1.
-_ORDINALS = {"first": 1, "second": 2, "third": 3}
+_ORDINALS = {"first": 1, "second": 2, "third": 3, "fourth": 4, "fifth": 5}
+#: Anaphors for more than one object: as an anchor, the question's landmarks.
+_PLURAL_ANAPHORS = frozenset({"them", "those two", "these two", "both of them"})
+#: Numbers a person counts with ("one, two, three from the left"): a count before "from".
+_CARDINALS = {"two": 2, "three": 3, "four": 4, "five": 5}
+#: Words after an ordinal that say which way it counts ("the second one down").
+_COUNT_WAYS = {"down": "top", "up": "bottom", "across": "left", "over": "left"}
 #: Cue roles that may open a clause before its subject ("oh and the one ...", "sorry, the last").
 _LEADING_ROLES = frozenset({"correction", "chitchat", "affirm", "deny", "hedge", "break"})
 
@@ -100,6 +106,8 @@ class Subject:
     existential: bool = False
     #: Opened by "fyi", "btw": said in passing, so of another object than the one asked.
     aside: bool = False
+    #: "so is the one above it": the labels said just before are said of it too.
+    elliptic: bool = False
 
 
 @dataclass(frozen=True)
@@ -171,6 +179,8 @@ def _leading(items: Sequence[Item], book: CueBook) -> int:
     k = 0
     while k < len(items):
         item = items[k]
+        if item.text == "so" and k + 1 < len(items) and _is_copula(items[k + 1], book):
+            break  # "so is the one above it": an ellipsis, read by its own rule
         if (item.kind == "cue" and item.role in _LEADING_ROLES) or (
             item.kind in ("word", "cue") and item.text in ref.leads | ref.asides
         ):
@@ -240,7 +250,7 @@ class _Draft:
     def says_something(self) -> bool:
         return bool(
             self.labels or self.row or self.column or self.extreme or self.related
-            or self.other or self.plural or self.thing or self.rank > 1
+            or self.other or self.plural or self.thing or self.rank > 1 or self.counting
         )  # fmt: skip
 
     def done(self, items: Sequence[Item]) -> Description:
@@ -256,6 +266,7 @@ class _Draft:
             anchor_labels=tuple(self.anchor_labels),
             other=self.other,
             plural=self.plural,
+            ordinal=self.counting,
         )
 
 
@@ -305,6 +316,9 @@ def _relation(
     if " its " in f" {items[k].text} ":
         draft.anchor = "target"  # "to its left"
         return j
+    if j < len(items) and items[j].text in _PLURAL_ANAPHORS:
+        draft.anchor = "landmarks"  # "between them": the objects named before, not one
+        return j + 1
     if j < len(items) and (_is_anaphor(items[j], book) or _is_current(items[j], book)):
         draft.anchor = "target"  # "beside it", "above that"
         return j + 1
@@ -383,6 +397,12 @@ def _read_subject(items: Sequence[Item], marks: Sequence[bool], book: CueBook) -
     if k >= n:
         return None
     first = items[k]
+    if first.text == "so" and k + 1 < n and _is_copula(items[k + 1], book, _next(items, k + 1)):
+        # "so is the one above it", "and so is this one": an ellipsis of what came before
+        rest = _read_subject(items[k + 2 :], marks[k + 2 :], book)
+        if rest is None:
+            return None
+        return replace(rest, start=k, end=k + 2 + rest.end, elliptic=True)
     if first.kind == "cue" and first.role == "previous":
         return Subject("previous", k, k + 1)
     pair = " ".join(it.text for it in items[k : k + 2])
@@ -487,9 +507,14 @@ def _described(
         elif item.text in _ORDINALS:
             draft.rank = _ORDINALS[item.text]
             draft.counting = True
+        elif item.text in _CARDINALS and getattr(_next(items, j), "text", "") == "from":
+            draft.rank = _CARDINALS[item.text]  # "... three from the left": the third
+            draft.counting = True
         elif item.kind == "cue" and item.role == "modifier":
             if item.text not in _PLACELESS and not _modifier(draft, item, book):
                 return None  # "the tall one": a description we cannot resolve... nor skip
+        elif item.text == "and" and draft.plural and draft.labels:
+            pass  # "both the cross and the star are": one subject
         elif item.kind in ("cue", "word") and item.text in _STRESS:
             pass  # "the one right next to it"
         elif item.kind == "cue" and item.text in _RELATIVE:
@@ -521,11 +546,17 @@ def _described(
             if draft.thing is not None:
                 return None
             draft.thing = item.label or item.text
-        elif item.kind in ("word", "cue") and item.text in _LINKS:
-            pass
+        elif item.kind in ("word", "cue") and item.text in _LINKS | {"scene", "picture"}:
+            pass  # "the one at the center of the scene"
+        elif draft.counting and item.text in _COUNT_WAYS:
+            draft.extreme = _COUNT_WAYS[item.text]  # "the second one down": from the top
         else:
             return None
         j += 1
+    if draft.row or draft.column or draft.extreme or draft.counting or draft.related:
+        # a clause that only describes ("second one down...", "on the left:"): what
+        # follows it is said of that object
+        return _subject(draft, items, k, n, n, this)
     return None
 
 
@@ -604,22 +635,46 @@ def decide(
     assert d is not None
     if d.labels and any(set(d.labels) <= set(group) for group in landmarks):
         return Referent("landmark", d)  # "the trapezoid itself is orange"
+    named_landmarks = {label for group in landmarks for label in group}
+    if (
+        d.plural
+        and d.labels
+        and set(d.labels) <= named_landmarks - _own(question_labels, landmarks)
+    ):
+        return Referent("landmark", d)  # "both the cross and the star are right"
+    if d.anchor == "landmarks":
+        # "between them is a moon", asked about the object between the cross and the star
+        if len(landmarks) >= 2 and d.relation in question_relations and not target_named:
+            return described_target(replace(d, anchor=None))
+        return Referent("other", d)
     if d.anchor == "target":
         # "the one beside it": beside whatever the clause before was about
         if chain.kind == "landmark" and d.relation in question_relations and not target_named:
             return described_target(d)  # "pink star? the thing right of it is blue"
         anchor = chain.kind if chain.kind in ("previous", "landmark") else "target"
         return Referent("other", replace(d, anchor=anchor, other=True))
-    restated = bool(d.anchor_labels) and any(
-        set(d.anchor_labels) <= set(group) for group in landmarks
-    )
+    restated = (
+        bool(d.anchor_labels)
+        and any(set(d.anchor_labels) <= set(group) for group in landmarks)
+        and (not question_relations or d.relation in question_relations)
+    )  # "the one below the trapezoid" on a question about the one left of it: another
     if restated and not (target_named or d.other or d.plural):
         return described_target(d)  # "the one next to the star is red": the question's own words
+    of_landmark = bool(d.anchor_labels) and any(
+        set(d.anchor_labels) <= set(group) for group in landmarks
+    )
+    if of_landmark and question_relations and d.relation not in question_relations:
+        return Referent("other", d)  # "the one below the trapezoid", asked about the one left of it
     if subject.thing is not None and not d.labels:
         if ("object", subject.thing) in question_labels:
             return Referent("landmark", d)
         return NOBODY  # "the sky is blue", "my cat is orange"
-    if question_order is not None and (d.extreme or d.rank > 1) and not (d.other or d.plural):
+    if question_order is not None and not (d.extreme or d.ordinal):
+        # "the top one" on a question about the second from the top: the first from there
+        end = question_order[0]
+        if end is not None and end in (d.row, d.column):
+            d = replace(d, extreme=end)
+    if question_order is not None and (d.extreme or d.ordinal) and not (d.other or d.plural):
         end, rank = question_order
         if (d.extreme and end and d.extreme != end) or d.rank != rank:
             return Referent("other", d)  # "the rightmost circle" on the leftmost one
@@ -635,6 +690,13 @@ def decide(
     if d.other or d.plural or target_named or subject.aside:
         return Referent("other", d)
     return described_target(d)
+
+
+def _own(
+    labels: frozenset[tuple[str, str]], landmarks: frozenset[tuple[tuple[str, str], ...]]
+) -> set[tuple[str, str]]:
+    """The question's labels that are not its landmarks': its target's own words."""
+    return set(labels) - {label for group in landmarks for label in group}
 
 
 def described_target(description: Description) -> Referent:

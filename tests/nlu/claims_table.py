@@ -150,7 +150,9 @@ def _others_of(parse: dict[str, object]) -> frozenset[tuple[str, Pairs]]:
 def grade(row: ClaimRow, parse: dict[str, object], vocabulary: frozenset[str]) -> list[str]:
     """What differs between a row and a parse's JSON, as readable lines (empty: right)."""
     head = head_labels(row.question, vocabulary)
-    want = frozenset(p for p in row.target if p[1] not in head)
+    # A word still to be confirmed is no label learned, whether or not a row lists it.
+    words = {c.split("=", 1)[1] for c in row.checks if c.startswith("word:")}
+    want = frozenset(p for p in row.target if p[1] not in head and p[1] not in words)
     got = frozenset(p for p in _target_of(parse) if p[1] not in head)
     problems = []
     if parse["intent"] != row.intent:

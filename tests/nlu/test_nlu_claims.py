@@ -1,7 +1,7 @@
 """Replies read as claims about referents: the development tables, row by row, and the
 held-out table's score.
 
-claims_tuning.tsv, claims_tuning2.tsv and claims_tuning3.tsv were written blind
+claims_tuning.tsv to claims_tuning4.tsv were written blind
 (by people who had not read nlu/) and are tuned on: every row is a test, and
 rows that fail stay in the file as strict xfails with a reason.
 claims_heldout.tsv was written blind too and is never tuned on: only its score
@@ -15,15 +15,16 @@ from claims_table import ClaimRow, asserted_elsewhere, grade, read_claims
 
 from curiobot.nlu import Parser
 
-TUNING = [row for name in ("claims_tuning.tsv", "claims_tuning2.tsv", "claims_tuning3.tsv")
+TUNING = [row for name in ("claims_tuning.tsv", "claims_tuning2.tsv", "claims_tuning3.tsv",
+                           "claims_tuning4.tsv")
           for row in read_claims(name)]  # fmt: skip
 HELDOUT = read_claims("claims_heldout.tsv")
 
 #: The held-out table's score as last measured (first 242 of 262 rows right and 10
-#: teaching the target a label the reply did not assert of it; after tuning on two
-#: more blind tables, 249 and 3). A floor against regressions; the goal is 98% and none.
-HELDOUT_RIGHT = 249
-HELDOUT_LEAKS = 3
+#: teaching the target a label the reply did not assert of it; after tuning on three
+#: more blind tables, 252 and 0). A floor against regressions; the goal is 98% and none.
+HELDOUT_RIGHT = 252
+HELDOUT_LEAKS = 0
 
 
 def _vocabulary(parser: Parser) -> frozenset[str]:
