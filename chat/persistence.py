@@ -235,8 +235,26 @@ class KnowledgeFile:
         """What the file holds as far as this session knows (after its last save)."""
         return self._file_memory
 
+    def pending(self, memory: Memory) -> bool:
+        """Whether `memory` holds changes that no completed save has put in the file."""
+        return _normal(memory) != self._base
+
     def save(self, memory: Memory) -> SaveResult:
-        """Write `memory` to the file, merged with any change made to it meanwhile."""
+        """Write `memory` to the file, merged with any change made to it meanwhile.
+
+        SIGINT and SIGTERM wait while it runs (`interrupts.deferred`): the read,
+        the merge, the write and the note of what is now on disk happen whole
+        or not at all. A signal that came meanwhile is acted on once the save
+        is done, as a KeyboardInterrupt raised from here: the save is then
+        complete, but the caller never sees its result, so it is never said
+        to be saved.
+        """
+        from curiobot.chat.interrupts import deferred
+
+        with deferred():
+            return self._save(memory)
+
+    def _save(self, memory: Memory) -> SaveResult:
         from curiobot.core.errors import KnowledgeError
 
         try:
@@ -259,8 +277,13 @@ class KnowledgeFile:
                         "so I did not overwrite it",
                     )
                 merged = tuple(sorted(labels_of(theirs) - labels_of(self._file_memory)))
-        result = merge(self._base, memory, theirs)
-        data = knowledge_bytes(result)
+        try:
+            result = merge(self._base, memory, theirs)
+            data = knowledge_bytes(result)
+        except (KnowledgeError, ValueError, OverflowError, TypeError) as exc:
+            # What is on disk (or ours with it) no longer makes a knowledge file: say so,
+            # keep the session going; the recovery file at the end keeps what was taught.
+            return SaveResult(False, f"what it holds cannot be merged ({_one_line(exc)})")
         if data == current:
             self._commit(memory, result, data)
             return SaveResult(True, merged=merged, unchanged=True)
@@ -327,7 +350,13 @@ class KnowledgeSaver(QuietObserver):
 
     @property
     def unsaved(self) -> bool:
-        return self.failure is not None
+        """Whether the --kb file lacks something the robot knows: a save failed, or none
+        completed since the last change (an interrupt came before it)."""
+        if self.failure is not None:
+            return True
+        return (
+            self.file is not None and self._latest is not None and self.file.pending(self._latest)
+        )
 
     def unsaved_labels(self) -> list[str]:
         """Labels the robot knows that the --kb file does not hold, after a failed save."""
@@ -340,9 +369,20 @@ class KnowledgeSaver(QuietObserver):
             self._save_kb(conversation, announce=False)
 
     def on_end(self, conversation: Conversation, summary: Summary) -> None:
-        # Saved after every update already; this retries a failed save, and catches
-        # a file deleted meanwhile.
-        if self.file is not None and (self.unsaved or not self.path.exists()):  # type: ignore[union-attr]
+        self.keep(conversation)
+
+    def keep(self, conversation: Conversation) -> None:
+        """Make sure the --kb file holds what the robot knows, at the end (idempotent).
+
+        Saved after every update already; this retries a failed save, saves a
+        change an interrupt cut off before its save began, and catches a file
+        deleted meanwhile.
+        """
+        if self.file is None:
+            return
+        memory = conversation.engine.kb.memory()
+        self._latest = memory
+        if self.unsaved or not self.file.path.exists():
             self._save_kb(conversation, announce=False)
 
     def commands(self) -> Sequence[Command]:
@@ -388,8 +428,11 @@ class KnowledgeSaver(QuietObserver):
         except Exception:  # any reason it is not ours to overwrite: say so, keep it
             conversation.say("save", ui_text.line("save_not_kb", path=target))
             return
+        from curiobot.chat.interrupts import deferred
+
         try:
-            safeio.atomic_write_bytes(target, knowledge_bytes(conversation.engine.kb.memory()))
+            with deferred():  # a signal waits for the write; it is acted on before "saved"
+                safeio.atomic_write_bytes(target, knowledge_bytes(conversation.engine.kb.memory()))
         except OSError as exc:
             reason = safeio.reason(exc)
             conversation.say("save", ui_text.line("save_failed", path=target, reason=reason))
@@ -432,10 +475,13 @@ class KnowledgeSaver(QuietObserver):
         """Write what could not be saved to a recovery file; its path, or None if that failed."""
         if self.file is None or not self.unsaved:
             return None
+        from curiobot.chat.interrupts import deferred
+
         path = recovery_path(self.file.path, session_id)
         try:
             path.parent.mkdir(parents=True, exist_ok=True)
-            safeio.atomic_write_bytes(path, knowledge_bytes(conversation.engine.kb.memory()))
+            with deferred():
+                safeio.atomic_write_bytes(path, knowledge_bytes(conversation.engine.kb.memory()))
         except OSError:
             return None
         return path
@@ -499,6 +545,12 @@ class EventLog(QuietObserver):
         self._drain()
 
     def _drain(self) -> None:
+        from curiobot.chat.interrupts import deferred
+
+        with deferred():  # a row is written whole, or kept to be written again, never both
+            self._write_pending()
+
+    def _write_pending(self) -> None:
         from curiobot.chat.ui import text as ui_text
 
         assert self._file is not None

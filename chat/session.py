@@ -178,17 +178,32 @@ class ChatSession:
                 return self.conversation.summary
             return self.conversation.run(self.human)
         finally:
-            try:
-                if self.log is not None:
-                    self.log.close()
-                if self.parser is not None:
-                    self.parser.wait()  # never leave the interpreter with an import half done
-                self._report_files()
-            finally:
-                self.saver.close()
-                from curiobot.chat.safeio import remove_temporary
+            from curiobot.chat.interrupts import deferred
 
-                remove_temporary()
+            try:
+                # A second signal waits until every file is kept and the end said truly.
+                with deferred():
+                    self._keep_files()
+                    self._report_files()
+            finally:
+                try:
+                    if self.parser is not None:
+                        self.parser.wait()  # never leave the interpreter with an import half done
+                finally:
+                    self.saver.close()
+                    from curiobot.chat.safeio import remove_temporary
+
+                    remove_temporary()
+
+    def _keep_files(self) -> None:
+        """Write whatever the end of the conversation did not (an interrupt can cut it off)."""
+        self.saver.keep(self.conversation)
+        if self.log is not None:
+            self.log.close()
+        for observer in self.conversation.observers:
+            keep = getattr(observer, "keep_files", None)  # e.g. the --record transcript
+            if keep is not None:
+                keep(self.conversation)
 
     def _report_files(self) -> None:
         from curiobot.chat.ui import text as ui_text

@@ -558,11 +558,17 @@ def ready_folder(folder: Path, what: str) -> None:
 
 
 def commit_staged(written: Sequence[Path], out: Path) -> list[Path]:
-    """Move staged files into `out`, results.json last, with Ctrl-C held back meanwhile."""
-    from curiobot.chat.interrupts import deferred
+    """Move staged files into `out`, results.json last, with Ctrl-C held back meanwhile.
+
+    Once they are in place the command's work is done: a signal after that
+    point is ignored (`interrupts.settle`) until the program exits, as the
+    files are complete and exit 130 would say they are not.
+    """
+    from curiobot.chat.interrupts import deferred, settle
 
     order = sorted(written, key=lambda p: p.name == "results.json")
     with deferred():
         for path in order:
             path.replace(out / path.name)
+        settle()
     return [out / p.name for p in written]

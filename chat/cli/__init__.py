@@ -83,7 +83,8 @@ def _main(argv: Sequence[str] | None) -> int:
     from curiobot.chat.sanitize import one_line
 
     try:
-        with kept_signal_handlers():  # commands change them; a caller in-process keeps its own
+        # Commands change them; a caller in-process keeps its own (argv None: the program).
+        with kept_signal_handlers(program=argv is None):
             return int(args.run(args) or 0)
     except known as exc:
         # One line, whatever the message quotes from a file: no newline, no escape code.

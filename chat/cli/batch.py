@@ -324,22 +324,10 @@ def _earlier_outputs() -> tuple[str, ...]:
 
 
 def _commit(written: list[Path], out: Path) -> list[Path]:
-    """Move the staged outputs into `out`, results.json last, with Ctrl-C held back.
+    """Move the staged outputs into `out`, results.json last (chat.batch.store.commit_staged)."""
+    from curiobot.chat.batch.store import commit_staged
 
-    Once they are in place the batch is done: a signal after that point is
-    ignored, as the files are complete and exit 130 would say they are not.
-    """
-    import signal
-
-    from curiobot.chat.interrupts import deferred
-
-    order = sorted(written, key=lambda p: p.name == "results.json")
-    with deferred():
-        for path in order:
-            path.replace(out / path.name)
-        signal.signal(signal.SIGINT, signal.SIG_IGN)
-        signal.signal(signal.SIGTERM, signal.SIG_IGN)
-    return [out / p.name for p in written]
+    return commit_staged(written, out)
 
 
 def _keep_partial(

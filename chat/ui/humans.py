@@ -23,8 +23,9 @@ import os
 import re
 from collections.abc import Callable, Iterable
 from pathlib import Path
-from typing import IO, TYPE_CHECKING
+from typing import IO, TYPE_CHECKING, Any
 
+from curiobot.chat.interrupts import Interrupted, from_outside
 from curiobot.chat.messages import Reply, RobotLine
 from curiobot.chat.persistence import state_dir
 from curiobot.nlu import MAX_REPLY_CHARS
@@ -174,6 +175,21 @@ def _prompt_completer(completer: ReplyCompleter) -> object:
     return _Completer()
 
 
+def _signal_bindings() -> object:
+    """prompt_toolkit turns a SIGINT at the prompt into a key, as it does Ctrl-C typed
+    there; this one raises `Interrupted`, so that the signal ends the session as a
+    signal (exit 130) while the key ends it as /quit does (exit 0)."""
+    from prompt_toolkit.key_binding import KeyBindings
+
+    bindings = KeyBindings()
+
+    @bindings.add("<sigint>")
+    def _signal(event: Any) -> None:
+        event.app.exit(exception=Interrupted(), style="class:aborting")
+
+    return bindings
+
+
 class KeyboardHuman:
     """A person typing at a terminal, with prompt_toolkit's line editing.
 
@@ -199,6 +215,7 @@ class KeyboardHuman:
                 completer=_prompt_completer(completer),  # type: ignore[arg-type]
                 complete_while_typing=False,
                 enable_suspend=False,
+                key_bindings=_signal_bindings(),
             )
         self._session = session
 
@@ -211,8 +228,12 @@ class KeyboardHuman:
         while True:
             try:
                 text = self._session.prompt(HTML("<b><ansigreen>you ›</ansigreen></b> "))
-            except (EOFError, KeyboardInterrupt):
+            except EOFError:
                 return None
+            except KeyboardInterrupt as exc:
+                if from_outside(exc):  # SIGTERM or an outside SIGINT: exit 143 or 130
+                    raise
+                return None  # Ctrl-C typed at the prompt: the person leaves, as with /quit
             cleaned = clean_reply(text)
             if len(cleaned) > MAX_REPLY_CHARS:
                 _too_long(self._notice, len(cleaned))
