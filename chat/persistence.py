@@ -49,6 +49,7 @@ if TYPE_CHECKING:
 
     from curiobot.chat.conversation import Conversation
     from curiobot.chat.messages import QuestionRecord, Summary
+    from curiobot.chat.outputs import SessionFiles
     from curiobot.core.memory import Memory
     from curiobot.scenes.model import PerceivedScene
 
@@ -107,6 +108,17 @@ def read_knowledge_file(path: Path) -> Memory | None:
     path = Path(path)
     raw = _read_bytes(path)
     return None if raw is None else parse_knowledge(path, raw)
+
+
+def _ours_to_write(path: Path) -> bool:
+    """Whether /save may replace `path`: it does not exist, or it is a knowledge file."""
+    try:
+        existing = _read_bytes(path)
+        if existing is not None:
+            parse_knowledge(path, existing)
+    except Exception:  # any reason it is not ours to overwrite
+        return False
+    return True
 
 
 def check_fits(memory: Memory, path: Path, perceived: PerceivedScene) -> None:
@@ -334,13 +346,22 @@ class KnowledgeSaver(QuietObserver):
     tells, at the end, what never reached the file.
 
     `confine`, when set, is the only folder /save may write in (replay runs
-    untrusted transcripts).
+    untrusted transcripts). `files`, when set, is the session's registry of
+    files (chat.outputs): /save refuses any of them, and writes any other file
+    under its lock, so that a file another session holds is never written.
     """
 
-    def __init__(self, kb: KnowledgeFile | Path | None, *, confine: Path | None = None) -> None:
+    def __init__(
+        self,
+        kb: KnowledgeFile | Path | None,
+        *,
+        confine: Path | None = None,
+        files: SessionFiles | None = None,
+    ) -> None:
         if isinstance(kb, str | Path):
             kb = KnowledgeFile.open(Path(kb))
         self.file = kb
+        self.files = files
         self.path = None if kb is None else kb.path
         self.confine = None if confine is None else Path(os.path.realpath(confine))
         self.saves = 0
@@ -404,6 +425,10 @@ class KnowledgeSaver(QuietObserver):
         if self.file is not None and safeio.same_file(target, self.file.path):
             self._save_kb(conversation, announce=True)
             return
+        own = None if self.files is None else self.files.use_of(target)
+        if own is not None:  # written later by the session, or read by it: never /save's
+            conversation.say("save", ui_text.line("save_own_file", path=target, option=own.option))
+            return
         self._save_other(conversation, target)
 
     def _save_target(self, conversation: Conversation, argument: str) -> Path | None:
@@ -419,23 +444,29 @@ class KnowledgeSaver(QuietObserver):
         return None
 
     def _save_other(self, conversation: Conversation, target: Path) -> None:
+        from curiobot.chat.interrupts import deferred
+        from curiobot.chat.outputs import claimed
         from curiobot.chat.ui import text as ui_text
 
-        try:
-            existing = _read_bytes(target)
-            if existing is not None:
-                parse_knowledge(target, existing)
-        except Exception:  # any reason it is not ours to overwrite: say so, keep it
+        if not _ours_to_write(target):  # before its lock: a person's file gets no lock beside it
             conversation.say("save", ui_text.line("save_not_kb", path=target))
             return
-        from curiobot.chat.interrupts import deferred
-
+        data = knowledge_bytes(conversation.engine.kb.memory())
         try:
-            with deferred():  # a signal waits for the write; it is acted on before "saved"
-                safeio.atomic_write_bytes(target, knowledge_bytes(conversation.engine.kb.memory()))
-        except OSError as exc:
-            reason = safeio.reason(exc)
+            # Under the target's lock: a file another session holds is not written.
+            with claimed(target, "knowledge file"), deferred():
+                ours = _ours_to_write(target)  # again, under the lock: it may have changed
+                if ours:
+                    safeio.atomic_write_bytes(target, data)  # a signal waits, acted on after
+        except safeio.FileInUse:
+            conversation.say("save", ui_text.line("save_in_use", path=target))
+            return
+        except (UsageError, OSError) as exc:
+            reason = safeio.reason(exc) if isinstance(exc, OSError) else _one_line(exc)
             conversation.say("save", ui_text.line("save_failed", path=target, reason=reason))
+            return
+        if not ours:
+            conversation.say("save", ui_text.line("save_not_kb", path=target))
             return
         self.saves += 1
         conversation.say("save", ui_text.line("saved", path=target))

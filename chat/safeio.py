@@ -17,13 +17,15 @@ from __future__ import annotations
 import atexit
 import contextlib
 import glob
+import json
 import os
+import re
 import shutil
 import tempfile
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal
 
 from curiobot.chat.errors import UsageError
 from curiobot.scenes.files import FileRefused, read_bounded
@@ -31,8 +33,11 @@ from curiobot.scenes.files import FileRefused, read_bounded
 if TYPE_CHECKING:
     from filelock import BaseFileLock
 
-#: What atomic writes name their temp files: ".NAME.<random>.tmp" beside NAME.
+#: What atomic writes name their temp files: ".NAME.curiobot-<pid>-<random>.tmp" beside
+#: NAME. The marker and the writer's pid tell a temp file of ours, left by a write that
+#: was killed, from a person's own ".NAME.something.tmp", which is never touched.
 TEMP_SUFFIX = ".tmp"
+TEMP_MARK = "curiobot"
 
 
 def reason(exc: OSError) -> str:
@@ -67,22 +72,56 @@ def write_target(path: Path) -> Path:
     return Path(os.path.realpath(path))
 
 
+def temp_prefix(target: Path, pid: int | None = None) -> str:
+    """The start of the name of a temp file this process writes beside `target`."""
+    return f".{target.name}.{TEMP_MARK}-{os.getpid() if pid is None else pid}-"
+
+
 def temp_pattern(target: Path) -> str:
     """The glob of the temp files `atomic_write_bytes` leaves if it is killed mid-write."""
     return os.path.join(
-        glob.escape(str(target.parent)), f".{glob.escape(target.name)}.*{TEMP_SUFFIX}"
+        glob.escape(str(target.parent)),
+        f".{glob.escape(target.name)}.{TEMP_MARK}-*{TEMP_SUFFIX}",
     )
 
 
-def remove_stale_temps(target: Path) -> int:
-    """Delete temp files a killed write left beside `target`; how many.
+def _temp_writer(target: Path, name: str) -> int | None:
+    """The pid in the name of one of our temp files beside `target`; None if it is not one."""
+    match = re.fullmatch(
+        rf"\.{re.escape(target.name)}\.{TEMP_MARK}-([0-9]{{1,10}})-[A-Za-z0-9_]+"
+        + re.escape(TEMP_SUFFIX),
+        name,
+    )
+    return None if match is None else int(match.group(1))
 
-    Only call this while holding the file's lock: another writer's temp file
-    is not stale.
+
+def pid_alive(pid: int) -> bool:
+    """Whether a process of that id runs (one of another user counts)."""
+    if pid <= 0:
+        return False
+    try:
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except (PermissionError, OSError):
+        return True
+    return True
+
+
+def remove_stale_temps(target: Path) -> int:
+    """Delete temp files a killed write of ours left beside `target`; how many.
+
+    Only files of our own naming are touched (`temp_prefix`: the marker and
+    the writer's pid), and only when that writer is no longer running (or is
+    this process, which writes none at this moment): a person's own
+    ".NAME.x.tmp" stays, and so does the temp file of a write still going on.
     """
     removed = 0
     for name in glob.glob(temp_pattern(target)):
         p = Path(name)
+        pid = _temp_writer(target, p.name)
+        if pid is None or (pid != os.getpid() and pid_alive(pid)):
+            continue
         if p.is_symlink() or not p.is_file():
             continue
         with contextlib.suppress(OSError):
@@ -102,9 +141,8 @@ def atomic_write_bytes(path: Path, data: bytes) -> Path:
     an existing file keeps its mode. OSError is raised for the caller to report.
     """
     target = write_target(path)
-    fd, tmp_name = tempfile.mkstemp(
-        dir=target.parent, prefix=f".{target.name}.", suffix=TEMP_SUFFIX
-    )
+    fd, tmp_name = tempfile.mkstemp(dir=target.parent, prefix=temp_prefix(target),
+                                    suffix=TEMP_SUFFIX)  # fmt: skip
     tmp = Path(tmp_name)
     try:
         with os.fdopen(fd, "wb") as handle:
@@ -144,6 +182,13 @@ def _umask() -> int:
 # --------------------------------------------------------------------------- paths
 
 
+#: How a session keeps other sessions off one of its outputs (chat.outputs): "hold"
+#: its lock for the session, "check" that no other session holds it (a log, which
+#: several may append to), or "none" (the knowledge file, locked by chat.persistence
+#: itself, and the files of the session's private temp folder).
+Guard = Literal["hold", "check", "none"]
+
+
 @dataclass(frozen=True, slots=True)
 class FileUse:
     """A file a command touches: the option that names it, and whether it is written."""
@@ -151,6 +196,7 @@ class FileUse:
     option: str
     path: Path
     written: bool
+    guard: Guard = "hold"
 
 
 def same_file(a: Path, b: Path) -> bool:
@@ -189,6 +235,19 @@ def check_output_path(path: Path, what: str, *, make_parents: bool = False) -> N
     parent = path.parent
     if path.is_dir():
         raise UsageError(f"{what} {path} is a directory")
+    if path.is_symlink():
+        # Written through to its target, whose folder must exist: a dangling link
+        # names a file to write, never a tree of folders to make.
+        target = write_target(path)
+        if not target.parent.is_dir():
+            raise UsageError(
+                f"cannot write {what} {path}: it is a symbolic link to {target}, "
+                f"whose folder {target.parent} does not exist"
+            )
+        if target.is_dir():
+            raise UsageError(f"{what} {path} is a symbolic link to the directory {target}")
+        parent = target.parent
+        make_parents = False
     if parent.is_dir():
         if not os.access(parent, os.W_OK | os.X_OK):
             raise UsageError(f"cannot write {what} {path}: directory {parent} is not writable")
@@ -228,6 +287,10 @@ def probe_directory(directory: Path, what: str) -> None:
 # --------------------------------------------------------------------------- locks
 
 
+class FileInUse(UsageError):
+    """The file is locked by another curiobot session."""
+
+
 def lock_path(target: Path) -> Path:
     """The lock file of a file: a hidden sibling, ".NAME.lock"."""
     return target.parent / f".{target.name}.lock"
@@ -242,11 +305,13 @@ def lock_file(target: Path, what: str, shown: Path | None = None) -> BaseFileLoc
     from filelock import FileLock, Timeout
 
     name = shown if shown is not None else target
+    if not target.parent.is_dir():  # filelock would make the folders: never a tree of them
+        raise UsageError(f"cannot lock {what} {name}: folder {target.parent} does not exist")
     lock = FileLock(str(lock_path(target)), timeout=0)
     try:
         lock.acquire()
     except Timeout:
-        raise UsageError(
+        raise FileInUse(
             f"{what} {name} is in use by another curiobot session; "
             "wait for it to end, or use another file"
         ) from None
@@ -257,7 +322,78 @@ def lock_file(target: Path, what: str, shown: Path | None = None) -> BaseFileLoc
 
 # --------------------------------------------------------------------------- temp folders
 
+#: A session's temp folder: $TMPDIR/curiobot-<session id>, marked with its owner.
+SCRATCH_PREFIX = "curiobot-"
+#: The marker file inside it: {"curiobot": "scratch", "pid": ..., "started": ...}.
+SCRATCH_MARK = ".curiobot-owner"
+
 _AT_EXIT: list[Path] = []
+
+
+def scratch_path(name: str) -> Path:
+    """Where the temp folder `name` of a session goes ($TMPDIR/curiobot-NAME)."""
+    return Path(tempfile.gettempdir()) / f"{SCRATCH_PREFIX}{name}"
+
+
+def scratch_folder(name: str) -> Path:
+    """Make a private temp folder, marked as this process's, removed when the program ends.
+
+    A SIGKILL leaves it behind; `remove_stale_scratch`, at the next start,
+    removes it by its marker once its owner is gone.
+    """
+    folder = remove_at_exit(scratch_path(name))
+    try:
+        folder.mkdir(mode=0o700)
+        mark = {"curiobot": "scratch", "pid": os.getpid(), "started": _started(os.getpid())}
+        (folder / SCRATCH_MARK).write_text(json.dumps(mark), encoding="utf-8")
+    except OSError as exc:
+        raise UsageError(f"cannot make the temp folder {folder}: {reason(exc)}") from None
+    return folder
+
+
+def _started(pid: int) -> int | None:
+    """When a process started (clock ticks since boot, Linux), to tell a reused pid apart."""
+    try:
+        stat = Path(f"/proc/{pid}/stat").read_text(encoding="ascii", errors="replace")
+        return int(stat[stat.rindex(")") + 2 :].split()[19])
+    except (OSError, ValueError, IndexError):
+        return None
+
+
+def _owner_alive(pid: int, started: int | None) -> bool:
+    if not pid_alive(pid):
+        return False
+    now = _started(pid)
+    return started is None or now is None or now == started
+
+
+def remove_stale_scratch() -> int:
+    """Delete temp folders of ours whose process has gone (a SIGKILL left them); how many.
+
+    A folder counts as ours only with our marker inside, written by this
+    user, and naming a process that no longer runs (or a pid now reused by
+    another process, told apart by its start time). Nothing else in $TMPDIR
+    is touched.
+    """
+    removed = 0
+    for name in glob.glob(os.path.join(glob.escape(tempfile.gettempdir()), SCRATCH_PREFIX + "*")):
+        folder = Path(name)
+        try:
+            if folder.is_symlink() or not folder.is_dir() or folder.stat().st_uid != os.getuid():
+                continue
+            mark = json.loads(read_bounded(folder / SCRATCH_MARK, 4096))
+        except (OSError, FileRefused, ValueError):
+            continue
+        if not isinstance(mark, dict) or mark.get("curiobot") != "scratch":
+            continue
+        pid, started = mark.get("pid"), mark.get("started")
+        if not isinstance(pid, int) or not (started is None or isinstance(started, int)):
+            continue
+        if _owner_alive(pid, started):  # this process's own folder too
+            continue
+        shutil.rmtree(folder, ignore_errors=True)
+        removed += not folder.exists()
+    return removed
 
 
 def remove_at_exit(path: Path) -> Path:

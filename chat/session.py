@@ -16,7 +16,6 @@ that cannot be opened, an unknown strategy. Each is a one-line error.
 from __future__ import annotations
 
 import math
-import tempfile
 import threading
 import time
 import uuid
@@ -35,6 +34,7 @@ if TYPE_CHECKING:
 
     from curiobot.chat.conversation import ConversationEngine, Human
     from curiobot.chat.messages import Summary
+    from curiobot.chat.outputs import HeldFiles, SessionFiles
     from curiobot.chat.persistence import EventLog, KnowledgeSaver
     from curiobot.chat.safeio import FileUse
     from curiobot.chat.study.session import StudySession
@@ -158,6 +158,8 @@ class ChatSession:
     lost: list[str] = field(default_factory=list)
     #: The study side of a --study session: its intro and start row (chat.study.session).
     study: StudySession | None = None
+    #: The locks this session holds on its outputs (chat.outputs), released at its end.
+    held: HeldFiles | None = None
 
     def run(self) -> Summary:
         """Show the scene, talk until done or the person leaves, say where knowledge went.
@@ -191,6 +193,8 @@ class ChatSession:
                         self.parser.wait()  # never leave the interpreter with an import half done
                 finally:
                     self.saver.close()
+                    if self.held is not None:
+                        self.held.release()
                     from curiobot.chat.safeio import remove_temporary
 
                     remove_temporary()
@@ -224,6 +228,11 @@ class ChatSession:
                 self.display.notice(ui_text.line("kb_recovery", path=recovered, kb=kb))
         elif kb is not None and kb.exists():
             self.display.notice(ui_text.line("kb_saved_at_end", path=kb))
+        for observer in self.conversation.observers:
+            lost = getattr(observer, "lost_lines", None)  # e.g. the --record transcript
+            for line in [] if lost is None else lost():
+                self.lost.append(line)
+                self.display.notice(line)
         if self.log is not None and self.log.unwritten:
             n = self.log.unwritten
             line = ui_text.line(
@@ -320,7 +329,8 @@ def build_session(
             log = study_log_path(options.study_dir, options.participant, options.condition,
                                  session_id)  # fmt: skip
             options = replace(options, log=log, study_dir=None)
-    _check_files(options, outputs)
+    files = session_files(options, outputs, session_id)
+    files.check()  # no output is an input or another output
     if options.kb is not None:
         read_knowledge_file(options.kb)
         check_writable_target(options.kb, "knowledge file")
@@ -330,13 +340,16 @@ def build_session(
 
     # Locked before the slow part, so that a second session on the file is refused at once.
     kb_file = KnowledgeFile.open(options.kb) if options.kb is not None else None
+    held = None
     try:
+        held = files.hold()  # every other output, for the whole session
         scene = load_scene_for_chat(options)
         memory: Memory | None = None if kb_file is None else kb_file.memory
         if memory is not None and options.kb is not None:
             check_fits(memory, options.kb, scene.perceived)
-        parts = (options, scene, memory, kb_file, session_id)
+        parts = (options, scene, memory, kb_file, session_id, files)
         session = _assemble(*parts, stdin, stdout, interactive, extra_observers, clock)
+        session.held = held
         if options.study and session.log is not None:
             from curiobot.chat.study.session import study_session
 
@@ -347,31 +360,51 @@ def build_session(
             )
         return session
     except BaseException:
+        if held is not None:
+            held.release()
         if kb_file is not None:
             kb_file.close()
         raise
 
 
-def _check_files(options: ChatOptions, outputs: Sequence[FileUse]) -> None:
-    """No output may be an input or another output (`--kb F --png F` would destroy F)."""
-    from curiobot.chat.safeio import FileUse, check_distinct, check_output_path
+def session_files(
+    options: ChatOptions, outputs: Sequence[FileUse], session_id: str
+) -> SessionFiles:
+    """Every file the session reads and writes (chat.outputs), before it starts.
+
+    `outputs` are the files extra observers write (--record and its knowledge
+    copy). Inputs come before the outputs that could destroy them, so that a
+    refusal names the output (`--png S.json is the same file as --scene S.json`).
+    """
+    from curiobot.chat.outputs import SessionFiles
+    from curiobot.chat.safeio import FileUse, check_output_path, scratch_path
 
     uses: list[FileUse] = []
-    if options.kb is not None:
-        uses.append(FileUse("--kb", options.kb, written=True))
+    if options.kb is not None:  # locked by chat.persistence's KnowledgeFile itself
+        uses.append(FileUse("--kb", options.kb, written=True, guard="none"))
     if options.scene is not None and Path(options.scene).exists():
         uses.append(FileUse("--scene", Path(options.scene), written=False))
     if options.image is not None:
         uses.append(FileUse("--image", options.image, written=False))
-    if options.log is not None:
-        uses.append(FileUse("--log", options.log, written=True))
+    if options.intro is not None:
+        uses.append(FileUse("--intro", options.intro, written=False))
+    if options.log is not None:  # appended to: other sessions may share it
+        uses.append(FileUse("--log", options.log, written=True, guard="check"))
     if options.png is not None:
         check_output_path(options.png, "picture", make_parents=True)
         uses.append(FileUse("--png", options.png, written=True))
         uses.append(FileUse("--png (labeled copy)", _known_png(options.png), written=True))
         uses.append(FileUse("--png (marked copy)", _pointed_png(options.png), written=True))
+    else:  # the session's private temp folder (_scene_view)
+        scratch = scratch_path(session_id)
+        for name in _SCRATCH_PICTURES:
+            uses.append(FileUse("picture", scratch / name, written=True, guard="none"))
     uses.extend(outputs)
-    check_distinct(uses)
+    return SessionFiles(tuple(uses))
+
+
+#: The pictures of a session without --png, in its temp folder: scene, labeled, marked.
+_SCRATCH_PICTURES = ("scene.png", "known.png", "marked.png")
 
 
 def _known_png(png: Path) -> Path:
@@ -388,6 +421,7 @@ def _assemble(
     memory: Memory | None,
     kb_file: Any,
     session_id: str,
+    files: SessionFiles,
     stdin: IO[bytes],
     stdout: IO[str],
     interactive: bool,
@@ -418,7 +452,7 @@ def _assemble(
 
     view = _scene_view(scene, options, interactive, session_id)
     display = _display(view, options, interactive, stdout)
-    saver = KnowledgeSaver(kb_file)
+    saver = KnowledgeSaver(kb_file, files=files)
     log_type = EventLog
     if options.study:
         from curiobot.chat.study.log import StudyLog
@@ -523,16 +557,19 @@ def _scene_view(
     (`| tee`), so that the person can open it. The temp dir goes at exit, so
     scripts and tests leave nothing behind; --png keeps the pictures.
     """
-    from curiobot.chat.safeio import make_parent, reason, remove_at_exit
+    from curiobot.chat.safeio import make_parent, reason, remove_stale_scratch, scratch_folder
     from curiobot.chat.ui.views import SceneView
     from curiobot.scenes.model import SceneError
 
-    # Removed when the program ends: a temp folder per session would pile up.
-    scratch = remove_at_exit(Path(tempfile.gettempdir()) / f"curiobot-{session_id}")
     temporary = options.png is None
-    png = scratch / "scene.png" if options.png is None else options.png
-    known = scratch / "known.png" if options.png is None else _known_png(png)
-    pointed = scratch / "marked.png" if options.png is None else _pointed_png(png)
+    if temporary:
+        remove_stale_scratch()  # the folders of sessions killed outright (SIGKILL)
+        # Marked as ours and removed when the program ends: one per session would pile up.
+        scratch = scratch_folder(session_id)
+        png, known, pointed = (scratch / name for name in _SCRATCH_PICTURES)
+    else:
+        assert options.png is not None
+        png, known, pointed = options.png, _known_png(options.png), _pointed_png(options.png)
     view = SceneView(
         scene.image,
         scene.perceived,
