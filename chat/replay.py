@@ -11,7 +11,6 @@ replays green.
 from __future__ import annotations
 
 import shlex
-import shutil
 import tempfile
 import time
 from collections.abc import Callable
@@ -233,9 +232,60 @@ def _state_of(engine: Engine, conversing: ConversationEngine) -> Callable[[], St
 _UNRECORDED = ("summary", "learned_list", "save")
 
 
+#: The first line of every recording: how a transcript is known to be one.
+RECORDED_HEADER = "# Recorded by curiobot chat --record; replay: curiobot replay."
+
+
 def kb_copy_path(record: Path) -> Path:
     """Where --record FILE copies the knowledge file the session started from."""
     return record.with_name(record.stem + ".kb.json")
+
+
+def check_record_target(record: Path, kb: Path | None) -> None:
+    """Refuse, before the session starts, a --record whose knowledge copy would destroy a file.
+
+    With --kb, `--record notes.txt` copies the knowledge file to notes.kb.json.
+    A file there is replaced only when it is that copy from an earlier
+    recording to the same name: notes.txt is a recording and names it
+    (`kb-start: notes.kb.json`). Anything else there is someone's file.
+    """
+    from curiobot.chat.errors import UsageError
+
+    if kb is None:
+        return
+    from curiobot.chat.safeio import same_file
+
+    copy = kb_copy_path(record)
+    if not (copy.exists() or copy.is_symlink()) or _records_copy(record, copy):
+        return
+    if same_file(copy, kb):
+        return  # the copy would be the --kb file itself: refused as the same file, later
+
+    raise UsageError(
+        f"--record {record} would overwrite {copy}, which is not the knowledge copy of an "
+        f"earlier recording to {record.name}; move it, or record to another name "
+        "(nothing was written)"
+    )
+
+
+def _records_copy(record: Path, copy: Path) -> bool:
+    from curiobot.chat.errors import UsageError
+    from curiobot.chat.safeio import read_regular
+    from curiobot.chat.transcript import MAX_TRANSCRIPT_BYTES
+
+    try:
+        text = read_regular(record, "transcript", MAX_TRANSCRIPT_BYTES).decode("utf-8")
+    except (FileNotFoundError, UsageError, UnicodeDecodeError):
+        return False
+    lines = text.splitlines()
+    return bool(lines) and lines[0] == RECORDED_HEADER and f"kb-start: {copy.name}" in lines
+
+
+def recording_recovery_path(record: Path, session_id: str) -> Path:
+    """Where a transcript that could not be written to `record` is kept (the state folder)."""
+    from curiobot.chat.persistence import state_dir
+
+    return state_dir() / "unsaved" / f"{record.stem}-{session_id}{record.suffix or '.txt'}"
 
 
 class Recorder(QuietObserver):
@@ -244,22 +294,30 @@ class Recorder(QuietObserver):
     The header pins down everything the session depends on (scene, initial
     knowledge, strategy, tie-break seed, policy); a knowledge file the session
     started from is copied beside the transcript, so the replay starts from it too.
-    The file is written when the session ends, whichever way it ends.
+    The file is written when the session ends, whichever way it ends; if it
+    cannot be (a full disk), the transcript is kept in the state folder and
+    the end of the session says where (`lost_lines`).
     """
 
     def __init__(self, path: Path, context: SessionContext) -> None:
         self.path = Path(path)
-        self.lines: list[str] = ["# Recorded by curiobot chat --record; replay: curiobot replay."]
+        self.session_id = context.session_id
+        self.lines: list[str] = [RECORDED_HEADER]
         self.lines += [f"{key}: {value}" for key, value in _header_for(context).items()]
+        #: Whether the transcript has been written (or tried and kept elsewhere).
+        self.kept = False
+        self.failure: str | None = None
+        self.recovered: Path | None = None
         kb = context.options.kb
         if kb is not None and kb.is_file():
+            from curiobot.chat.errors import UsageError
+            from curiobot.chat.persistence import MAX_KB_BYTES
+            from curiobot.chat.safeio import atomic_write_bytes, read_regular, reason
+
             copy = kb_copy_path(self.path)
             try:
-                shutil.copyfile(kb, copy)
+                atomic_write_bytes(copy, read_regular(kb, "knowledge file", MAX_KB_BYTES))
             except OSError as exc:
-                from curiobot.chat.errors import UsageError
-                from curiobot.chat.safeio import reason
-
                 raise UsageError(f"cannot write {copy} for --record: {reason(exc)}") from None
             self.lines.append(f"kb-start: {copy.name}")
         self.lines.append("")
@@ -272,13 +330,48 @@ class Recorder(QuietObserver):
         self.lines.append(f"human: {reply.text}")
 
     def on_end(self, conversation: Conversation, summary: Summary) -> None:
-        self.lines.append(f"expect asked {summary.questions}")
-        self.lines.append(f"expect knowledge {summary.knowledge:.1f}%")
-        if summary.complete:
-            self.lines.append("expect complete")
-        from curiobot.chat.safeio import atomic_write_bytes
+        self.keep_files(conversation)
 
-        atomic_write_bytes(self.path, ("\n".join(self.lines) + "\n").encode("utf-8"))
+    def keep_files(self, conversation: Conversation) -> None:
+        """Write the transcript, once; on a failure keep it in the state folder."""
+        if self.kept:
+            return
+        self.kept = True
+        summary = conversation.summary
+        if summary is not None:
+            self.lines.append(f"expect asked {summary.questions}")
+            self.lines.append(f"expect knowledge {summary.knowledge:.1f}%")
+            if summary.complete:
+                self.lines.append("expect complete")
+        from curiobot.chat.interrupts import deferred
+        from curiobot.chat.safeio import atomic_write_bytes, reason
+
+        data = ("\n".join(self.lines) + "\n").encode("utf-8")
+        try:
+            with deferred():
+                atomic_write_bytes(self.path, data)
+            return
+        except OSError as exc:
+            self.failure = reason(exc)
+        recovery = recording_recovery_path(self.path, self.session_id)
+        try:
+            recovery.parent.mkdir(parents=True, exist_ok=True)
+            with deferred():
+                atomic_write_bytes(recovery, data)
+            self.recovered = recovery
+        except OSError:
+            self.recovered = None
+
+    def lost_lines(self) -> list[str]:
+        """What the end of the session says when the transcript could not be written."""
+        from curiobot.chat.ui import text as ui_text
+
+        if self.failure is None:
+            return []
+        line = ui_text.line("record_not_saved", path=self.path, reason=self.failure)
+        if self.recovered is not None:
+            return [line, ui_text.line("record_recovery", path=self.recovered)]
+        return [line, ui_text.line("record_lost")]
 
 
 def _header_for(context: SessionContext) -> dict[str, str]:

@@ -28,6 +28,20 @@ MEMORY_VERSION = 1
 
 Value = tuple[float, ...]
 
+#: Features whose learned values may come in more than one length in one file.
+#: Shape: knowledge files of curiobot 0.1 hold ten-number descriptors, today's
+#: models are longer, and perception compares any two of them (on the ten shared
+#: features when one is short: scenes.perception.same_shape). A file keeps its old
+#: models as they are and adds new ones at today's length; nothing is converted,
+#: as the features a short descriptor lacks cannot be recovered. The lengths a
+#: scene accepts are checked when a session starts (chat.persistence.check_fits).
+MIXED_LENGTHS: frozenset[str] = frozenset({"shape"})
+
+#: No learned value comes near this (Lab within +-128, shape features under 100,
+#: a perimeter of pixels); a file that holds one was not written by a learner, and
+#: comparing with it would overflow.
+MAX_MAGNITUDE = 1e9
+
 
 @dataclass(frozen=True, slots=True)
 class Model:
@@ -141,9 +155,10 @@ class Memory:
 
         A feature may accept more than one length (perception still compares
         the shorter shape descriptors older files hold). Without lengths for a
-        feature, its vectors must at least agree with each other; a model that
-        could never be compared with a measured value is a corrupt file, not
-        something to fail on mid-session.
+        feature, its vectors must at least agree with each other, unless the
+        feature is one of MIXED_LENGTHS; a model that could never be compared
+        with a measured value is a corrupt file, not something to fail on
+        mid-session.
         """
         seen: dict[str, tuple[int, str]] = {}
         items = [
@@ -160,6 +175,8 @@ class Memory:
                         f"{where} has a {feature} vector of {len(value)} numbers, "
                         f"but this scene's values have {lengths}"
                     )
+                continue
+            if feature in MIXED_LENGTHS:
                 continue
             expected = seen.setdefault(feature, (len(value), where))
             if len(value) != expected[0]:
@@ -199,7 +216,13 @@ def _vector(doc: Mapping[str, Any], where: str) -> Value:
         raise KnowledgeError(f"{where} needs a non-empty list of numbers as its value")
     out = []
     for v in value:
-        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+        if isinstance(v, bool) or not isinstance(v, int | float):
             raise KnowledgeError(f"{where} has a value that is not a finite number")
+        if isinstance(v, int) and abs(v) > MAX_MAGNITUDE:  # before float(): 10**400 overflows
+            raise KnowledgeError(f"{where} has a value out of range ({MAX_MAGNITUDE:g} at most)")
+        if not math.isfinite(v):
+            raise KnowledgeError(f"{where} has a value that is not a finite number")
+        if abs(v) > MAX_MAGNITUDE:
+            raise KnowledgeError(f"{where} has a value out of range ({MAX_MAGNITUDE:g} at most)")
         out.append(float(v))
     return tuple(out)

@@ -386,7 +386,10 @@ def merge_folders(folders: Sequence[Path]) -> Merged:
     The settings must agree on everything except the shard; a run present in
     two folders must be the same in both. When the runs cover every scene of
     the settings, the settings are those of one unsharded run (so results.json
-    is byte-identical to it); otherwise they record which shards are in.
+    is byte-identical to it); otherwise they record which shards are in: one
+    as `"shard"`, as its batch wrote it (so a shard re-rendered in place is
+    the same shard), several as `"shards"`. A folder of merged shards merges
+    again with the others.
     """
     if not folders:
         raise UsageError("give at least one result folder")
@@ -396,9 +399,10 @@ def merge_folders(folders: Sequence[Path]) -> Merged:
     runs: dict[RunKey, tuple[RunResult, Path]] = {}
     for folder in folders:
         settings, found = read_results(folder)
-        shard = settings.pop("shard", None)
-        if shard is not None:  # typed by results_from_json
-            shards.add((shard["index"], shard["count"]))
+        # One shard ("shard") or several merged before ("shards"): typed by results_from_json.
+        held = [settings.pop("shard")] if "shard" in settings else []
+        held += settings.pop("shards", None) or []
+        shards.update((shard["index"], shard["count"]) for shard in held)
         if base is None:
             base, first = settings, folder
         else:
@@ -428,7 +432,13 @@ def merge_folders(folders: Sequence[Path]) -> Merged:
         raise UsageError(f"a folder holds runs of a scene its settings do not plan: {min(extra)}")
     settings = dict(base)
     if present != planned:
-        settings["shards"] = [{"index": i, "count": n} for i, n in sorted(shards)]
+        # Written as the batch wrote it: one shard as "shard" (a shard re-rendered, or
+        # copies of one), so that it still merges as a shard; several as "shards".
+        held = [{"index": i, "count": n} for i, n in sorted(shards)]
+        if len(held) == 1:
+            settings["shard"] = held[0]
+        else:
+            settings["shards"] = held
     merged = sort_runs((r for r, _ in runs.values()), strategies)
     return Merged(settings, tuple(merged), strategies, tuple(folders), len(planned), len(present))
 

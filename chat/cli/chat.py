@@ -128,10 +128,11 @@ def extra_observers(args: argparse.Namespace) -> list[ObserverFactory]:
     factories: list[ObserverFactory] = []
     if args.record:
         from curiobot.chat.persistence import check_writable_target
-        from curiobot.chat.replay import recorder_factory
+        from curiobot.chat.replay import check_record_target, recorder_factory
 
         path = Path(args.record).expanduser()
         check_writable_target(path, "transcript file")
+        check_record_target(path, None if args.kb is None else Path(args.kb).expanduser())
         factories.append(recorder_factory(path))
     return factories
 

@@ -236,11 +236,12 @@ def test_report_refuses_folders_of_other_settings_and_marks_missing_shards(
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "other settings" in err and "strategies" in err
     assert not (merged / "results.json").exists()
-    # One shard alone: the merge says what is missing, and results.json says which shards.
+    # One shard alone: the merge says what is missing, and results.json says which shard,
+    # as its batch did (so that it still merges with the other shards).
     assert main(["report", str(one), "--out", str(merged), "--quiet", "--no-plots"]) == 0
     assert "hold 2 of the 4 scenes" in capsys.readouterr().err
     doc = json.loads((merged / "results.json").read_text())
-    assert doc["settings"]["shards"] == [{"index": 1, "count": 2}]
+    assert doc["settings"]["shard"] == {"index": 1, "count": 2} and "shards" not in doc["settings"]
     # An unfinished folder is named as such.
     assert main(["report", str(tmp_path / "nothing"), "--out", str(tmp_path / "x")]) == 2
     assert "is not a directory" in capsys.readouterr().err

@@ -344,6 +344,13 @@ def live_group_members(pgid: int) -> list[int]:
     return alive
 
 
+def dead_pid() -> int:
+    """The pid of a process that has just ended (for files that name their writer)."""
+    child = subprocess.Popen(["true"])
+    child.wait()
+    return child.pid
+
+
 def wait_for(predicate: Callable[[], bool], timeout: float) -> bool:
     deadline = time.monotonic() + timeout
     while time.monotonic() < deadline:

@@ -25,6 +25,7 @@ from pathlib import Path
 from _reliability_support import (
     QUESTION,
     Zygote,
+    dead_pid,
     is_check,
     kb_words,
     learned_words,
@@ -115,7 +116,7 @@ def test_every_acknowledged_answer_survives_sigkill(tmp_path: Path) -> None:
     assert killed >= KILLS * 0.7  # most rounds really were cut short
     assert taught >= 30  # and they taught a lot between them
     # A save killed mid-write leaves a temp file; the next start removes it.
-    stale = tmp_path / f".{kb.name}.k1ll3d__.tmp"
+    stale = tmp_path / f".{kb.name}.curiobot-{dead_pid()}-k1ll3d__.tmp"
     stale.write_text('{"half": ')
     out, err = tmp_path / "last.txt", tmp_path / "stderr.txt"
     pid = zygote.spawn(["chat", "--kb", str(kb)], tmp_path, spawn_env(tmp_path), stdout=out,

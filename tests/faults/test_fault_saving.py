@@ -15,6 +15,7 @@ from typing import Any
 import pytest
 from _reliability_support import (
     ChatRun,
+    dead_pid,
     kb_words,
     learned_words,
     make_read_only,
@@ -249,12 +250,19 @@ def test_a_stale_temp_file_is_removed_at_the_next_start(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     kb = tmp_path / "kb.json"
-    stale = tmp_path / ".kb.json.k1ll3d__.tmp"  # what a save killed mid-write leaves
+    # What a save killed mid-write leaves: our marker and the pid of a writer now gone.
+    stale = tmp_path / f".kb.json.curiobot-{dead_pid()}-k1ll3d__.tmp"
     stale.write_text('{"half": ')
-    other = tmp_path / ".other.json.abcdefgh.tmp"  # not ours: left alone
+    # A person's own file of that shape, and a write of a process still running: kept.
+    own = tmp_path / ".kb.json.k1ll3d__.tmp"
+    own.write_text("mine")
+    running = tmp_path / f".kb.json.curiobot-{os.getppid()}-stillgo.tmp"
+    running.write_text('{"in progress": ')
+    other = tmp_path / f".other.json.curiobot-{dead_pid()}-abcdefgh.tmp"  # not this file's
     other.write_text("x")
     run = _chat(tmp_path, capsys, monkeypatch, ["--kb", str(kb)], answers=1)
-    assert run.code == 0 and not stale.exists() and other.exists()
+    assert run.code == 0 and not stale.exists()
+    assert own.read_text() == "mine" and running.exists() and other.exists()
 
 
 def test_read_only_folder_at_start_is_refused(
