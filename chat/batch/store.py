@@ -249,9 +249,12 @@ class RunStore:
             return
         data = b"".join(_line(r.to_json()) for r in runs)
         view = memoryview(data)
-        while view:
-            written = os.write(self._fd, view)
-            view = view[written:]
+        try:
+            while view:
+                written = os.write(self._fd, view)
+                view = view[written:]
+        except OSError as exc:  # a full disk: say which file (a torn line is dropped on resume)
+            raise OSError(exc.errno, exc.strerror, str(self.path)) from None
 
     def end_session(self, ended: str, interrupted_by: str | None) -> None:
         """Mark the session's end (an interrupted one; a finished one is in provenance.json)."""

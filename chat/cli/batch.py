@@ -357,6 +357,50 @@ def _keep_partial(
     return path
 
 
+def _disk_refused(
+    exc: OSError,
+    out: Path,
+    staging: Path,
+    folder: BatchFolder,
+    runs: list[RunResult],
+    strategies: tuple[str, ...],
+    total: int,
+    settings: dict[str, object],
+) -> int:
+    """A write the disk refused: one line that says what is kept, and exit 1.
+
+    The runs finished so far are all in runs.jsonl (each scene's were appended
+    whole when it finished, and a torn last line is dropped on resume);
+    results.partial.json is written too when there is room for it.
+    """
+    import errno
+
+    from curiobot.chat.safeio import reason
+    from curiobot.chat.sanitize import terminal_safe
+
+    name = errno.errorcode.get(exc.errno or 0, "OSError")
+    folder.interrupted(name)
+    if exc.filename is None:
+        failed = f"the results in {out}"
+    else:
+        path = Path(exc.filename)
+        failed = str(out / path.name if staging in path.parents else path)
+    kept = _keep_partial(out, runs, strategies, total, settings, name)
+    if kept is not None:
+        where = f"kept in {terminal_safe(str(kept))}"
+    elif runs and (out / "runs.jsonl").exists():
+        where = f"kept in {terminal_safe(str(out / 'runs.jsonl'))}"
+    else:
+        where = "nothing kept"
+    print(
+        f"curiobot: error: could not write {terminal_safe(failed)}: {reason(exc)}; "
+        f"{len(runs)} of {total} runs finished, {where}; no results.json written; "
+        "--resume continues it once there is room",
+        file=sys.stderr,
+    )
+    return 1
+
+
 def _run(
     args: argparse.Namespace,
     config: BatchConfig,
@@ -437,6 +481,10 @@ def _run(
                 file=sys.stderr,
             )
             return interrupts.exit_status(exc)
+        except OSError as exc:  # a full disk (ENOSPC), a file too large (EFBIG)
+            bar.stop()
+            return _disk_refused(exc, out, staging, folder, finished, config.strategies, total,
+                                 settings)  # fmt: skip
     if not args.quiet:
         from curiobot.chat.batch.report import print_report, report_console
         from curiobot.chat.cli.output import PlainConsole
