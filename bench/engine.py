@@ -7,7 +7,9 @@ with a ground-truth answerer: a question whose context fits exactly one object
 is answered, any other fails as "which one?". It times `tell` + the next `ask`
 after each answer, and prints the median, plus the candidate count and the
 peak traced memory of the 1,000-object run. `--semantics human` runs the
-human reading (every candidate there has x = 1), and reports its start-up too.
+human reading (every candidate there has x = 1) with every phrase of it (orders
+within rows and columns, nearness to corners, the center and edges, sizes, two
+relations as filters), and reports its start-up too.
 
     /work/venv/bin/python bench/engine.py [--sizes 30,100,300,1000] [--scenes 3]
         [--semantics paper|human]
@@ -19,6 +21,7 @@ import argparse
 import statistics
 import time
 import tracemalloc
+from dataclasses import replace
 
 import numpy as np
 
@@ -30,7 +33,9 @@ from curiobot.scenes.shapes import SHAPES
 
 
 def synthetic(m: int, seed: int) -> tuple[PerceivedScene, dict[int, tuple[str, str]]]:
-    """m objects on a jittered grid (no two centroids closer than the cell), random labels."""
+    """m objects on a jittered grid (no two centroids closer than the cell), random labels,
+    and two sizes (areas 250 and 550 px: the human reading's size words and "the
+    biggest" have something to tell apart; the paper reading never looks at areas)."""
     rng = np.random.default_rng(seed)
     side = int(np.ceil(np.sqrt(m)))
     cell = 40.0
@@ -56,6 +61,8 @@ def synthetic(m: int, seed: int) -> tuple[PerceivedScene, dict[int, tuple[str, s
             )
         )
         truth[k] = (color, shape)
+    sizes = rng.choice((250.0, 550.0), size=m)
+    objs = [replace(o, area=float(a)) for o, a in zip(objs, sizes, strict=True)]
     return PerceivedScene(width, height, tuple(objs)), truth
 
 

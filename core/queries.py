@@ -16,8 +16,12 @@ Which candidates exist, and how many objects each matches, depends on the
 reading of context (`core.readings`: `paper` or `human`); the human reading
 adds the order items (extremes and ordinals: "the leftmost red object", "the
 second object from the top"), diagonal relations, "closest to" and "between".
-`generate` here lists the candidates as `Query` objects (for tests, tools and
-small scenes).
+The human reading's order items also rank by size ("the biggest red object")
+and by nearness to a corner, an edge or the center of the scene ("the object
+nearest the top left corner of the scene"), and count within a row or a
+column of the grid as well as within a cell ("the leftmost object in the top
+row"). `generate` here lists the candidates as `Query` objects (for tests,
+tools and small scenes).
 """
 
 from __future__ import annotations
@@ -30,7 +34,7 @@ from importlib import resources
 from typing import TYPE_CHECKING, Any
 
 from curiobot.core.errors import KnowledgeError
-from curiobot.core.features import OBJECT, FeatureType, adjectives_first
+from curiobot.core.features import FEATURES, OBJECT, FeatureType, adjectives_first
 
 if TYPE_CHECKING:
     from curiobot.core.knowledge import KnowledgeBase
@@ -45,7 +49,9 @@ class Kind:
     """One row of the table of context levels (the paper's Sec. 3.1.1, plus order kinds).
 
     `order` marks the human reading's kinds with an order item (an extreme or
-    an ordinal), which counts as one global item, as a region does.
+    an ordinal), which counts as one global item, as a region does; `band`
+    the kinds whose order counts within a row or a column of the grid (the
+    band is their global item, in place of a region).
     """
 
     name: str
@@ -54,6 +60,7 @@ class Kind:
     glob: bool
     n_local: int
     order: bool = False
+    band: bool = False
 
 
 #: The 4 + 4 + 5 kinds of Sec. 3.1.1.
@@ -73,12 +80,15 @@ PAPER_KINDS: tuple[Kind, ...] = (
     Kind("global_two_local", 3, 0, True, 2),
 )
 #: The human reading's kinds with an order item: the order item alone, with a
-#: self item, with the target's region (the order within the region), or both.
+#: self item, with the target's region (the order within the region), or both;
+#: then the order within the target's row or column, alone or with a self item.
 ORDER_KINDS: tuple[Kind, ...] = (
     Kind("order", 1, 0, False, 0, order=True),
     Kind("self_order", 2, 1, False, 0, order=True),
     Kind("order_global", 2, 0, True, 0, order=True),
     Kind("self_order_global", 3, 1, True, 0, order=True),
+    Kind("order_band", 2, 0, True, 0, order=True, band=True),
+    Kind("self_order_band", 3, 1, True, 0, order=True, band=True),
 )
 #: Every kind; a kind's code is its index here (the paper's come first, unchanged).
 KINDS: tuple[Kind, ...] = PAPER_KINDS + ORDER_KINDS
@@ -107,13 +117,30 @@ class LocalItem:
 
 #: Order directions: which end of the scene an order item counts from.
 ORDER_DIRECTIONS: tuple[str, ...] = ("left", "right", "top", "bottom")
+#: Orders by size: the extreme only ("the biggest red object", "the smallest object").
+SIZE_ORDERS: tuple[str, ...] = ("biggest", "smallest")
+#: Orders by nearness to a point or a side of the scene, the extreme only ("the
+#: object nearest the top left corner of the scene"): the four corners, the
+#: center and the four edges.
+CORNERS: tuple[str, ...] = ("top left corner", "top right corner",
+                            "bottom left corner", "bottom right corner")  # fmt: skip
+EDGES: tuple[str, ...] = ("top edge", "bottom edge", "left edge", "right edge")
+NEAR_ORDERS: tuple[str, ...] = (*CORNERS, "center", *EDGES)
+#: Every order an order item may follow.
+ORDERS: tuple[str, ...] = (*ORDER_DIRECTIONS, *SIZE_ORDERS, *NEAR_ORDERS)
+#: The bands of the 3 x 3 grid an order may count within: rows 0-2 (top to
+#: bottom), then columns 3-5 (left to right).
+BANDS: tuple[str, ...] = ("top row", "middle row", "bottom row",
+                          "left column", "middle column", "right column")  # fmt: skip
 
 
 @dataclass(frozen=True, slots=True)
 class OrderItem:
-    """An order item: the target is the `rank`-th object from `direction` among those
-    that fit the rest of the description (rank 1: "the leftmost", 2: "the second
-    ... from the left")."""
+    """An order item: the target is the `rank`-th object of an order among those that
+    fit the rest of the description (rank 1: "the leftmost", 2: "the second ...
+    from the left"). `direction` is one of ORDERS: a side of the scene to count
+    from (ORDER_DIRECTIONS, ranks 1 to 3), size (SIZE_ORDERS) or nearness to a
+    point or an edge (NEAR_ORDERS), these two with rank 1 only."""
 
     direction: str
     rank: int
@@ -126,13 +153,16 @@ class OrderItem:
 class Context:
     """C = <SC, LC, gc>: self items, local items and the global region (or None).
 
-    `order` is the human reading's order item, None in the paper reading.
+    `order` is the human reading's order item, None in the paper reading;
+    `band` (an index into BANDS) the row or column it counts within, in place
+    of a region.
     """
 
     self_items: Description
     local: tuple[LocalItem, ...]
     region: int | None
     order: OrderItem | None = None
+    band: int | None = None
 
     @property
     def size(self) -> int:
@@ -142,6 +172,7 @@ class Context:
             + len(self.local)
             + (self.region is not None)
             + (self.order is not None)
+            + (self.band is not None)
         )
 
     def to_json(self) -> dict[str, Any]:
@@ -153,6 +184,8 @@ class Context:
         }
         if self.order is not None:
             doc["order"] = self.order.to_json()
+        if self.band is not None:
+            doc["band"] = BANDS[self.band]
         return doc
 
 
@@ -213,6 +246,8 @@ class Templates:
     extremes: Mapping[str, str]
     ordinals: Mapping[str, str]
     ranks: Mapping[int, str]
+    #: The phrases of BANDS, in their order ("in the top row", ...).
+    bands: tuple[str, ...] = ()
     #: The yes/no verification question ([verify]): the open questions' common
     #: opening, the yes/no template, and the first letters that take "an".
     verify_opening: str = "What is the {type} of the "
@@ -228,6 +263,10 @@ class Templates:
         """Adjectives in word order, then the noun (or "object"), with an order item
         around them ("leftmost red object", "second large red object from the left")."""
         by_name = dict(parts)
+        # A feature the session does not learn may still be said where the robot
+        # perceives it (the human reading's sizes: "the small red object").
+        named = {f.name for f in features}
+        features = [*features, *(f for n, f in FEATURES.items() if n in by_name and n not in named)]
         said = [features[i] for i in adjectives_first(features) if features[i].name in by_name]
         adjectives = [by_name[f.name] for f in said if not f.is_noun]
         nouns = [by_name[f.name] for f in said if f.is_noun]
@@ -262,6 +301,7 @@ class Templates:
             "type": self.type_word(query_type),
             "head": self.head(features, context.self_items, context.order),
             "global": "" if context.region is None else self.regions[context.region],
+            "band": "" if context.band is None else self.bands[context.band],
         }
         for k, item in enumerate(context.local, start=1):
             fields[f"local{k}"] = self.local_phrase(features, item)
@@ -294,10 +334,11 @@ def templates() -> Templates:
         raise KnowledgeError(f"templates.toml lacks the kinds {missing}")
     regions = tuple(doc["regions"][str(r)] for r in range(9))
     order = doc["order"]
-    missing_dirs = [d for d in ORDER_DIRECTIONS if d not in order["extremes"]]
+    missing_dirs = [d for d in ORDERS if d not in order["extremes"]]
     missing_dirs += [d for d in ORDER_DIRECTIONS if d not in order["ordinals"]]
     if missing_dirs:
         raise KnowledgeError(f"templates.toml lacks the order phrases for {missing_dirs}")
+    bands = tuple(doc["bands"][name] for name in BANDS)
     verify = doc["verify"]
     return Templates(
         verify_opening=verify["opening"],
@@ -313,6 +354,7 @@ def templates() -> Templates:
         extremes=dict(order["extremes"]),
         ordinals=dict(order["ordinals"]),
         ranks={int(k): v for k, v in order["ranks"].items()},
+        bands=bands,
     )
 
 

@@ -98,6 +98,10 @@ class _Grammar:
     extremes: Mapping[str, str]
     ordinals: Mapping[str, int]
     order_from: tuple[tuple[tuple[str, ...], str], ...]
+    #: "nearest the top left corner of the scene" after a head, and the order it names.
+    near: tuple[tuple[tuple[str, ...], str], ...] = ()
+    #: The six bands of the grid an order counts within, rows then columns.
+    bands: tuple[tuple[str, ...], ...] = ()
 
 
 #: Kinds of reply, each with its phrasings in oracle.toml: an answer to each type of
@@ -184,9 +188,18 @@ def _data() -> _Data:
         extremes=dict(gram["order"]["extremes"]),
         ordinals={k: int(v) for k, v in gram["order"]["ordinals"].items()},
         order_from=tuple((_words(p), d) for p, d in gram["order"]["from"].items()),
+        near=tuple(
+            sorted(
+                ((_words(p), d) for p, d in gram["order"]["near"].items()),
+                key=lambda pd: -len(pd[0]),
+            )
+        ),
+        bands=tuple(_words(p) for p in gram["bands"]),
     )
     if len(grammar.regions) != 9:
         raise ValueError("oracle.toml [grammar] regions must list the nine global phrases")
+    if len(grammar.bands) != 6:
+        raise ValueError("oracle.toml [grammar] bands must list the three rows and three columns")
     return _Data(
         # The scenes module's names are the domain's; the data file adds words.
         colors=frozenset((*EXTENDED_COLORS, *voc["extra_colors"])),
@@ -251,6 +264,15 @@ class GlobalItem:
 
 
 @dataclass(frozen=True, slots=True)
+class BandItem:
+    """A row or column of the grid the order item counts within: `band` 0-2 are the
+    rows (top to bottom), 3-5 the columns (left to right)."""
+
+    band: int
+    phrase: str
+
+
+@dataclass(frozen=True, slots=True)
 class LocalItem:
     """A local context item: "target REL n" for some neighbor n != target fitting `neighbor`.
 
@@ -268,12 +290,16 @@ class Context:
     """Everything a question says about its target; the items are joined by AND."""
 
     head: Description
-    items: tuple[GlobalItem | LocalItem, ...] = ()
+    items: tuple[GlobalItem | BandItem | LocalItem, ...] = ()
     order: Order | None = None
 
     @property
     def global_items(self) -> tuple[GlobalItem, ...]:
         return tuple(i for i in self.items if isinstance(i, GlobalItem))
+
+    @property
+    def band_items(self) -> tuple[BandItem, ...]:
+        return tuple(i for i in self.items if isinstance(i, BandItem))
 
     @property
     def local_items(self) -> tuple[LocalItem, ...]:
@@ -404,7 +430,7 @@ class _Reader:
                 self._adjectives_at.setdefault(words[0], []).append((words, feature))
         # First words of the region and relation phrases: a word that begins none of
         # them starts no context item (None if a phrase were empty: then test them all).
-        phrases = [*self.g.regions, *(p for p, _ in self.g.relations)]
+        phrases = [*self.g.regions, *self.g.bands, *(p for p, _ in self.g.relations)]
         self._item_firsts: frozenset[str] | None = (
             frozenset(p[0] for p in phrases) if all(phrases) else None
         )
@@ -431,7 +457,7 @@ class _Reader:
         if not _BODY_CHARS.match(body):
             raise self._error("it holds punctuation inside", question)
         (head, order), i = self._head(words, i, question, ordered=True)
-        items: list[GlobalItem | LocalItem] = []
+        items: list[GlobalItem | BandItem | LocalItem] = []
         while i < len(words):
             if items:
                 if words[i] != g.joiner:
@@ -440,6 +466,18 @@ class _Reader:
             item, i = self._item(words, i, question)
             items.append(item)
         return qtype, Context(head, tuple(items), order)
+
+    def question_type(self, question: str) -> QuestionType:
+        """What a question asks for, from its opening alone ("What is the label of ...").
+
+        The question about a marked object ("What is the label of the object I
+        marked?") says no more than that: the mark says which object."""
+        words = " ".join(question.split()).lower().rstrip("?").split()
+        g = self.g
+        i = len(g.opening)
+        if not _starts(words, 0, g.opening) or i >= len(words) or words[i] not in g.types:
+            raise self._error(f"it must begin {' '.join(g.opening)!r} and a type", question)
+        return g.types[words[i]]  # type: ignore[return-value]
 
     def open_form(self, question: str) -> tuple[str, Description] | None:
         """A yes/no verification question as its open question and the labels asked
@@ -489,19 +527,24 @@ class _Reader:
     def _item_start(self, words: Sequence[str], i: int) -> bool:
         if self._item_firsts is not None and (i >= len(words) or words[i] not in self._item_firsts):
             return False
-        return any(_starts(words, i, p) for p in self.g.regions) or any(
-            _starts(words, i, p) for p, _ in self.g.relations
+        return (
+            any(_starts(words, i, p) for p in self.g.regions)
+            or any(_starts(words, i, p) for p in self.g.bands)
+            or any(_starts(words, i, p) for p, _ in self.g.relations)
         )
 
     def _item(
         self, words: Sequence[str], i: int, question: str
-    ) -> tuple[GlobalItem | LocalItem, int]:
+    ) -> tuple[GlobalItem | BandItem | LocalItem, int]:
         g = self.g
         if i >= len(words):
             raise self._error(f"a context item is missing after {g.joiner!r}", question)
         for region, phrase in enumerate(g.regions):
             if _starts(words, i, phrase):
                 return GlobalItem(region, " ".join(phrase)), i + len(phrase)
+        for band, phrase in enumerate(g.bands):
+            if _starts(words, i, phrase):
+                return BandItem(band, " ".join(phrase)), i + len(phrase)
         for phrase, rel in g.relations:
             if _starts(words, i, phrase):
                 j = i + len(phrase)
@@ -535,7 +578,9 @@ class _Reader:
         """Adjectives then a noun, up to the next item (or "and" + item) or the end.
 
         With `ordered` (the target's head), an order word may come first
-        ("leftmost", "second") and, for an ordinal, "from the <side>" after the noun.
+        ("leftmost", "second", "biggest") and, for an ordinal, "from the <side>"
+        after the noun; or the noun may be followed by "nearest the <corner, center
+        or edge> of the scene".
         """
         g = self.g
         order: Order | None = None
@@ -549,6 +594,11 @@ class _Reader:
         while j < len(words) and not self._item_start(words, j):
             if words[j] == g.joiner and self._item_start(words, j + 1):
                 break
+            if ordered and order is None:
+                near = next(((p, d) for p, d in g.near if _starts(words, j, p)), None)
+                if near is not None:
+                    head = self._describe(words[i:j], question)
+                    return (head, Order(near[1], 1)), j + len(near[0])
             if order is not None and order.direction == "":
                 side = next((d for p, d in g.order_from if _starts(words, j, p)), None)
                 if side is not None:
@@ -749,9 +799,24 @@ class Oracle:
             hedged=reply.hedged,
         )
 
+    def answer_marked(self, question: str, target: int) -> OracleReply:
+        """Reply to a question about the object the robot marked in the picture: truth
+        object `target` (an id). Every reader sees the mark, so all of them mean it;
+        the reply draws from the rng as any other answer does."""
+        qtype = self._reader.question_type(question)
+        if target not in self._geometry.ids:
+            raise OracleError(f"the marked object {target} is not in the scene")
+        picks = tuple((target,) for _ in self.panel)
+        return self._answer_reading(
+            Reading(question, qtype, Context(Description()), (target,), picks)
+        )
+
     def _answer_open(self, question: str) -> OracleReply:
         """`answer` for an open question ("What is the color of ...?")."""
-        reading = self.read(question)
+        return self._answer_reading(self.read(question))
+
+    def _answer_reading(self, reading: Reading) -> OracleReply:
+        """The reply to a question once read: which objects it means, then the answer."""
         matches = reading.matches
         if not matches:
             return self._reply("no_match", reading)

@@ -11,10 +11,13 @@ question core believes clear is tested against readers it does not know:
 
 - `PaperReader`: the paper's semantics (Sec. 3.1), exact cells and Delaunay
   neighbours, and the literal reading of the phrases beyond it (the exact
-  extreme, the exact nearest object);
+  extreme, the exact nearest object, the exact biggest by area, the exact
+  nearest to a corner by straight-line distance);
 - `NearestReader`: takes "REL of X" as the object nearest to X within a cone
   of the direction, regions as the exact cells, and can measure by outlines
-  instead of centroids (the left edge for "leftmost", the gap for "closest");
+  instead of centroids (the left edge for "leftmost", the gap for "closest"),
+  distances to a corner by another metric (city-block, or the larger offset:
+  "most in the corner"), and size by extent (the smallest circle around the shape) not area;
 - `GradedReader`: scores every object, angle against distance (spatial
   templates, Logan & Sadler 1996; the attention vector sum, Regier & Carlson
   2001), and is unsure when the runner-up scores close to the best.
@@ -52,6 +55,16 @@ _DIAGONALS = {
 CLOSEST, BETWEEN = "closest to", "between"
 #: Coordinate and sign for each order direction: rank 1 has the smallest sign * coordinate.
 _ORDER = {"left": (0, 1.0), "right": (0, -1.0), "top": (1, 1.0), "bottom": (1, -1.0)}
+#: Orders by size, and by nearness to a corner, the center or an edge (extremes only).
+_SIZES = ("biggest", "smallest")
+_CORNERS = {
+    "top left corner": (0.0, 0.0),
+    "top right corner": (1.0, 0.0),
+    "bottom left corner": (0.0, 1.0),
+    "bottom right corner": (1.0, 1.0),
+    "center": (0.5, 0.5),
+}
+_EDGES = {"top edge": "top", "bottom edge": "bottom", "left edge": "left", "right edge": "right"}
 
 
 def _axis(relation: str) -> tuple[float, float]:
@@ -80,6 +93,10 @@ class SceneGeometry:
     cells: np.ndarray
     #: (object index, relation) -> indices n with "object REL n" (the paper's relations).
     related: dict[tuple[int, str], frozenset[int]] = field(default_factory=dict)
+    #: Each object's area, and the radius of the smallest circle around it (its
+    #: extent), from its true outline: what "the biggest" compares.
+    area: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    extent: np.ndarray = field(default_factory=lambda: np.zeros(0))
     #: Answers of `fitting` and `related_to`, kept for the life of this geometry: the
     #: panel asks them again for every question and landmark choice of a conversation,
     #: and they depend only on the (immutable) scene, so they never go stale.
@@ -92,7 +109,17 @@ class SceneGeometry:
 
     @classmethod
     def of(cls, scene: Scene) -> SceneGeometry:
+        import cv2
+
+        from curiobot.scenes.shapes import outline, polygon_area_centroid
+
         xy = np.array([(o.x, o.y) for o in scene.objects], dtype=float).reshape(-1, 2)
+        outlines = [outline(o.shape, o.scale, o.rotation, o.x, o.y) for o in scene.objects]
+        area = np.array([abs(polygon_area_centroid(p)[0]) for p in outlines], dtype=float)
+        extent = np.array(
+            [cv2.minEnclosingCircle(np.asarray(p, dtype=np.float32))[1] for p in outlines],
+            dtype=float,
+        )
         related: dict[tuple[int, str], set[int]] = {}
         for a, rel, b in relations(xy):
             related.setdefault((a, rel), set()).add(b)
@@ -108,6 +135,8 @@ class SceneGeometry:
             height=scene.height,
             cells=regions(xy, scene.width, scene.height),
             related={k: frozenset(v) for k, v in related.items()},
+            area=area,
+            extent=extent,
         )
 
     @property
@@ -133,6 +162,11 @@ class SceneGeometry:
             )
             self._related_to[key] = found
         return found
+
+    def in_band(self, i: int, band: int) -> bool:
+        """Whether object i's cell is in a row (band 0-2) or a column (3-5) of the grid."""
+        row, col = divmod(int(self.cells[i]), 3)
+        return row == band if band < 3 else col == band - 3
 
     def distances(self, i: int) -> np.ndarray:
         d = np.hypot(*(self.xy - self.xy[i]).T)
@@ -183,9 +217,15 @@ def _between(geo: SceneGeometry, a: int, b: int) -> tuple[np.ndarray, np.ndarray
 
 
 def _base(context: Context, geo: SceneGeometry, in_region: Callable[[int, int], bool]) -> list[int]:
-    """Objects that fit the head and every global item."""
+    """Objects that fit the head and every global item (regions, and bands read as
+    the exact rows and columns of cells)."""
     regions = [g.region for g in context.global_items]
-    return [i for i in geo.fitting(context.head) if all(in_region(i, r) for r in regions)]
+    bands = [b.band for b in context.band_items]
+    return [
+        i
+        for i in geo.fitting(context.head)
+        if all(in_region(i, r) for r in regions) and all(geo.in_band(i, b) for b in bands)
+    ]
 
 
 def _exact_pools(
@@ -199,14 +239,53 @@ def _exact_pools(
         yield choice, [i for i in base if i not in used]
 
 
+def _size(geo: SceneGeometry, size_by: str) -> np.ndarray:
+    """What a reader compares for "the biggest": the area, or the extent (the area of
+    the smallest circle around the shape)."""
+    return geo.area if size_by == "area" else np.pi * geo.extent**2
+
+
+def _near_distance(
+    geo: SceneGeometry, order: str, metric: str = "euclid", outline: bool = False
+) -> np.ndarray:
+    """Every object's distance to a corner, the center or an edge of the scene:
+    straight-line ("euclid"), city-block ("city") or the larger offset ("max")
+    from a point; across an edge; from the outline (less the radius) if `outline`."""
+    x, y = geo.xy[:, 0], geo.xy[:, 1]
+    if order in _EDGES:
+        side = _EDGES[order]
+        d = {"top": y, "bottom": geo.height - y, "left": x, "right": geo.width - x}[side]
+    else:
+        fx, fy = _CORNERS[order]
+        dx, dy = np.abs(x - fx * geo.width), np.abs(y - fy * geo.height)
+        d = {"euclid": np.hypot(dx, dy), "city": dx + dy, "max": np.maximum(dx, dy)}[metric]
+    return np.maximum(d - geo.radius, 0.0) if outline else d
+
+
 def _rank(
-    pool: Sequence[int], geo: SceneGeometry, direction: str, rank: int, outline: bool = False
+    pool: Sequence[int],
+    geo: SceneGeometry,
+    direction: str,
+    rank: int,
+    outline: bool = False,
+    *,
+    metric: str = "euclid",
+    size_by: str = "area",
 ) -> list[int]:
-    """The object(s) of `pool` at `rank` from `direction` (exact; ties kept)."""
+    """The object(s) of `pool` at `rank` of an order (exact; ties kept): from a side
+    of the scene, by size, or by nearness to a corner, the center or an edge."""
     if len(pool) < rank:
         return []
-    coord, sign = _ORDER[direction]
-    values = {i: sign * geo.xy[i, coord] - (geo.radius[i] if outline else 0.0) for i in pool}
+    if direction in _ORDER:
+        coord, sign = _ORDER[direction]
+        values = {i: sign * geo.xy[i, coord] - (geo.radius[i] if outline else 0.0) for i in pool}
+    elif direction in _SIZES:
+        size = _size(geo, size_by)
+        sign = -1.0 if direction == "biggest" else 1.0
+        values = {i: sign * float(size[i]) for i in pool}
+    else:
+        d = _near_distance(geo, direction, metric, outline)
+        values = {i: float(d[i]) for i in pool}
     ordered = sorted(pool, key=lambda i: values[i])
     chosen = values[ordered[rank - 1]]
     return [i for i in pool if math.isclose(values[i], chosen)]
@@ -271,6 +350,10 @@ class NearestReader:
     diagonal_cone: float = 40.0
     outline: bool = False
     between_band: float = 0.35
+    #: Distances to a corner or the center: "euclid", "city" or "max" (see _near_distance).
+    metric: str = "euclid"
+    #: "the biggest" by "area" or by "extent" (the smallest circle around the shape).
+    size_by: str = "area"
 
     def resolve(self, context: Context, geo: SceneGeometry) -> tuple[int, ...]:
         out: set[int] = set()
@@ -294,7 +377,9 @@ class NearestReader:
                     cost[i] += float(d[i])
                 superlative = True
             if context.order is not None:
-                pool = _rank(pool, geo, context.order.direction, context.order.rank, self.outline)
+                order = context.order
+                pool = _rank(pool, geo, order.direction, order.rank, self.outline,
+                             metric=self.metric, size_by=self.size_by)  # fmt: skip
             elif superlative and pool:
                 best = min(cost[i] for i in pool)
                 pool = [i for i in pool if math.isclose(cost[i], best)]
@@ -316,10 +401,13 @@ class GradedReader:
     Directions: the angular acceptability, linear from 1 on the axis to 0 at
     90 degrees, times (d_nearest / d) ** `distance_power`, d_nearest the
     distance of the nearest object within 90 degrees. Regions: 1 inside the
-    cell, falling to 0 at `region_soft` of the canvas side outside it.
-    "closest to": (d_nearest / d) ** 2. "between": falls from 1 on the segment
-    to 0 at `between_band` |AB| from it. Extremes: exp(-lag / (`order_soft` side)),
-    lag the distance behind the extreme object; ordinals are counted exactly.
+    cell, falling to 0 at `region_soft` of the canvas side outside it (a row or
+    a column likewise, across its edges). "closest to": (d_nearest / d) ** 2.
+    "between": falls from 1 on the segment to 0 at `between_band` |AB| from it.
+    Extremes: exp(-lag / (`order_soft` side)), lag the distance behind the
+    extreme object; ordinals are counted exactly. "The biggest": size / the
+    largest size (by `size_by`); "the smallest" the inverse. "Nearest the top
+    left corner" (a corner, the center, an edge): (d_nearest / d) ** 2.
     """
 
     name: str = "graded"
@@ -328,6 +416,7 @@ class GradedReader:
     region_soft: float = 0.05
     between_band: float = 0.4
     order_soft: float = 0.03
+    size_by: str = "area"
 
     def resolve(self, context: Context, geo: SceneGeometry) -> tuple[int, ...]:
         head = geo.fitting(context.head)
@@ -339,6 +428,9 @@ class GradedReader:
             for g in context.global_items:
                 for i in pool:
                     score[i] *= self._region(geo, i, g.region)
+            for b in context.band_items:
+                for i in pool:
+                    score[i] *= self._band(geo, i, b.band)
             for item, pick in zip(context.local_items, choice, strict=True):
                 part = self._local(geo, item, pick, pool)
                 for i in pool:
@@ -363,6 +455,12 @@ class GradedReader:
         dx = max(col * geo.width / 3 - x, x - (col + 1) * geo.width / 3, 0.0) / geo.width
         dy = max(row * geo.height / 3 - y, y - (row + 1) * geo.height / 3, 0.0) / geo.height
         return max(0.0, 1.0 - max(dx, dy) / self.region_soft)
+
+    def _band(self, geo: SceneGeometry, i: int, band: int) -> float:
+        coord, side, k = (1, geo.height, band) if band < 3 else (0, geo.width, band - 3)
+        v = geo.xy[i, coord]
+        d = max(k * side / 3 - v, v - (k + 1) * side / 3, 0.0) / side
+        return max(0.0, 1.0 - d / self.region_soft)
 
     def _local(
         self, geo: SceneGeometry, item: LocalItem, pick: tuple[int, ...], pool: list[int]
@@ -390,9 +488,27 @@ class GradedReader:
             for i in score:
                 score[i] *= 1.0 if i in keep else 0.0
             return
+        inside = set(scope)
+        if direction not in _ORDER:
+            if direction in _SIZES:
+                size = _size(geo, self.size_by)
+                best = max((size[i] for i in scope), default=0.0)
+                low = min((size[i] for i in scope), default=0.0)
+                weight = {
+                    i: (size[i] / best if direction == "biggest" else low / size[i])
+                    if size[i] > 0 and best > 0
+                    else 0.0
+                    for i in scope
+                }
+            else:
+                d = _near_distance(geo, direction)
+                near = min((d[i] for i in scope), default=0.0)
+                weight = {i: (near / d[i]) ** 2 if d[i] > 0 else 1.0 for i in scope}
+            for i in score:
+                score[i] *= weight.get(i, 0.0)
+            return
         coord, sign = _ORDER[direction]
         side = geo.width if coord == 0 else geo.height
-        inside = set(scope)
         extreme = min((sign * geo.xy[i, coord] for i in scope), default=0.0)
         for i in score:
             lag = max(0.0, sign * geo.xy[i, coord] - extreme)

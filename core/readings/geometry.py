@@ -27,13 +27,25 @@ a better-aligned one. Three lenient readers cover that spread:
   filter, and the reader takes every object of the cone, however far: people
   then look for "the red one of those left of X", not for the nearest;
 - a **graded** reader: scores each object by its angular acceptability
-  (linear, 1 on the axis, 0 at 90 degrees) times (d_target / d) **
-  `graded_distance_power`, and takes every object within `graded_fraction` of
-  the best score.
+  (linear, 1 on the axis, 0 at 90 degrees) times (d_target / d) ** power,
+  and takes every object within `graded_fraction` of the best score; one such
+  reader for each power of `graded_distance_powers`.
 The target strictly lies within `strict_cone` degrees of the axis and is the
 nearest object of the wide cone. A diagonal ("below and to the right of") is
 read as its quadrant: its axis is the diagonal, and the wide-cone reader
 takes every object of the quadrant (grown by a few degrees), however far.
+
+Orders beyond the paper's axes, each an extreme only ("the biggest ...",
+"... nearest the top left corner of the scene"): by **size**, where the
+target leads every other object by `size_ratio`, both by area and by the area
+of its enclosing circle (people judge size by extent as much as by area: a
+star looks bigger than its area); by **nearness to a
+point** (a corner, the center) or **an edge** of the scene, where every other
+object is `point_ratio` times farther and `point_margin` of the canvas side
+farther, under every measure a reader may take (between centres and between
+outlines; for a point, straight-line, city-block and the larger of the two
+offsets, since "nearest the top left corner" is read by some as "most in the
+corner").
 
 Everything here is a function of centroids, sizes and the canvas only, in
 plain numpy arrays, so that it can be tested on its own.
@@ -101,8 +113,9 @@ class Thresholds:
     distance_ratio: float = 1.75
     #: Lenient graded reader: objects scoring at least this fraction of the best...
     graded_fraction: float = 0.5
-    #: ...where the score is the angular acceptability times (d_target / d) ** power.
-    graded_distance_power: float = 1.0
+    #: ...where the score is the angular acceptability times (d_target / d) ** power,
+    #: for each of these powers (a reader who weighs distance more, or less, than angle).
+    graded_distance_powers: tuple[float, ...] = (1.0, 2.0)
     #: Regions: strict, the centroid is this far inside its cell; lenient, the
     #: cell grown by as much.
     region_margin: float = 0.06
@@ -125,6 +138,18 @@ class Thresholds:
     between_lenient: float = 0.45
     #: "between" looks for landmark pairs among this many nearest objects.
     between_pool: int = 6
+    #: "the biggest" / "the smallest": the target's area is this many times every
+    #: other's in the scope (or theirs this many times its own).
+    size_ratio: float = 1.6
+    #: "nearest the top left corner / the center / the top edge of the scene":
+    #: every other object is this many times farther under every measure...
+    point_ratio: float = 1.4
+    #: ...(this many times under the measures fewer readers take: city-block, and
+    #: the larger of the two offsets)...
+    point_ratio_other: float = 1.15
+    #: ...and farther by this fraction of the canvas side (the shorter side for a
+    #: point, the side across an edge), under every measure.
+    point_margin: float = 0.03
 
 
 DEFAULT_THRESHOLDS = Thresholds()
@@ -191,17 +216,18 @@ def direction_table(
     diagonal = relation in DIAGONALS
     wide_mask = wide if diagonal else wide & (d <= th.distance_ratio * d_t + 1e-9)
     accept = np.clip(1.0 - theta / 90.0, 0.0, None)
-    score = accept * (d_t / np.where(d > 0, d, np.inf)) ** th.graded_distance_power
-    score[self_mask] = 0.0
-    best = score.max(axis=1, keepdims=True)
-    graded = (score >= th.graded_fraction * best - 1e-12) & (score > 0)
+    ratio = d_t / np.where(d > 0, d, np.inf)
+    graded = np.zeros((k, m), dtype=bool)
+    graded_target = np.ones(k, dtype=bool)
+    for power in th.graded_distance_powers:
+        score = accept * ratio**power
+        score[self_mask] = 0.0
+        best = score.max(axis=1, keepdims=True)
+        mask = (score >= th.graded_fraction * best - 1e-12) & (score > 0)
+        graded |= mask
+        graded_target &= mask[lane, target]
     paper_mask = np.asarray(paper, dtype=bool) & ~self_mask
-    ok = (
-        has
-        & (theta[lane, target] <= th.strict_cone)
-        & paper_mask[lane, target]
-        & graded[lane, target]
-    )
+    ok = has & (theta[lane, target] <= th.strict_cone) & paper_mask[lane, target] & graded_target
     targets = np.where(ok, target, -1)
     return DirectionTable(rows, targets, np.stack([paper_mask, wide_mask, graded, wide]))
 
@@ -363,3 +389,140 @@ def between_masks(
     for k in (a, b):
         strict[k] = lenient[k] = False
     return strict, lenient
+
+
+def strict_bands(
+    xy: np.ndarray, width: int, height: int, margin: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """(row band 0-2 or -1, column band 3-5 or -1) of every object: the band of the
+    grid it lies in by at least `margin` of the canvas side from an inner line."""
+    out = []
+    for coord, side, first in ((1, height, 0), (0, width, 3)):
+        v = xy[:, coord]
+        band = np.clip(np.floor(3 * v / side), 0, 2).astype(int)
+        f = v - band * side / 3
+        ok = ((f >= margin * side) | (band == 0)) & ((side / 3 - f >= margin * side) | (band == 2))
+        out.append(np.where(ok, band + first, -1))
+    return out[0], out[1]
+
+
+def grown_bands(xy: np.ndarray, width: int, height: int, margin: float) -> np.ndarray:
+    """(6, m) bool: the objects in each band (rows, then columns) grown by `margin`."""
+    out = np.zeros((6, len(xy)), dtype=bool)
+    for k in range(3):
+        for coord, side, row in ((1, height, k), (0, width, 3 + k)):
+            lo, hi = k * side / 3 - margin * side, (k + 1) * side / 3 + margin * side
+            out[row] = (xy[:, coord] >= lo) & (xy[:, coord] < hi)
+    return out
+
+
+def size_extreme(
+    sizes: np.ndarray, members: np.ndarray, order: str, th: Thresholds = DEFAULT_THRESHOLDS
+) -> int:
+    """The object of `members` (indices) clearly the biggest or the smallest, or -1.
+
+    `sizes` is (k, m): each row one measure of size a reader may judge by (the
+    area; the area of the enclosing circle, for a reader who goes by extent).
+    Clear: the same object leads under every measure, by at least `size_ratio`
+    times every other member (for the smallest, every other is that many times
+    it). A lone member is the extreme of nothing: -1.
+    """
+    if len(members) < 2:
+        return -1
+    a = sizes[:, members]
+    if not np.isfinite(a).all() or (a <= 0).any():
+        return -1
+    ranked = np.argsort(-a if order == "biggest" else a, axis=1, kind="stable")
+    if not (ranked[:, 0] == ranked[0, 0]).all():
+        return -1
+    lane = np.arange(len(a))
+    first, second = a[lane, ranked[:, 0]], a[lane, ranked[:, 1]]
+    big, small = (first, second) if order == "biggest" else (second, first)
+    if (big < th.size_ratio * small).any():
+        return -1
+    return int(members[ranked[0, 0]])
+
+
+def near_measures(
+    xy: np.ndarray, radii: np.ndarray, order: str, width: int, height: int
+) -> tuple[np.ndarray, float]:
+    """(k, m) distances of every object to a corner, the center or an edge under each
+    measure a reader may take, and the canvas side its margin is a fraction of.
+
+    A point (a corner, the center): straight-line, city-block and the larger
+    offset, each between centres and from the outline (the distance less the
+    radius), straight-line first. An edge: the distance across it, from the centre
+    and from the outline.
+    """
+    x, y = xy[:, 0], xy[:, 1]
+    if order.endswith("edge"):
+        side = order.split()[0]
+        d = {"top": y, "bottom": height - y, "left": x, "right": width - x}[side]
+        across = height if side in ("top", "bottom") else width
+        return np.stack([d, np.maximum(d - radii, 0.0)]), float(across)
+    if order == "center":
+        px, py = width / 2, height / 2
+    else:
+        vertical, horizontal = order.split()[:2]
+        px = 0.0 if horizontal == "left" else float(width)
+        py = 0.0 if vertical == "top" else float(height)
+    dx, dy = np.abs(x - px), np.abs(y - py)
+    rows = []
+    for d in (np.hypot(dx, dy), dx + dy, np.maximum(dx, dy)):
+        rows += [d, np.maximum(d - radii, 0.0)]
+    return np.stack(rows), float(min(width, height))
+
+
+def near_leader(
+    measures: np.ndarray, side: float, members: np.ndarray, th: Thresholds = DEFAULT_THRESHOLDS
+) -> int:
+    """The object of `members` clearly nearest, under every row of `measures`, or -1.
+
+    Clear: the same object is nearest under every measure, and under each the
+    runner-up is at least `point_margin` * `side` farther and `point_ratio`
+    times farther: straight-line distances (the first two rows), or
+    `point_ratio_other` times under the other measures of a point (city-block,
+    the larger offset), which fewer readers take.
+    """
+    if len(members) < 2:
+        return -1
+    d = measures[:, members]
+    part = np.argsort(d, axis=1, kind="stable")[:, :2]
+    lane = np.arange(len(d))
+    best, second = d[lane, part[:, 0]], d[lane, part[:, 1]]
+    if not (part[:, 0] == part[0, 0]).all():
+        return -1
+    ratio = np.full(len(d), th.point_ratio_other)
+    ratio[:2] = th.point_ratio
+    if (second < ratio * best).any() or (second - best < th.point_margin * side).any():
+        return -1
+    return int(members[part[0, 0]])
+
+
+def graded_scores(xy: np.ndarray, landmark: int, relation: str, power: float) -> np.ndarray:
+    """The graded reader's score of every object for "REL of the landmark", up to a
+    constant factor: angular acceptability times (1 / d) ** power (0 for the landmark).
+
+    Two relations in one question ("below the red cross and to the left of the
+    blue star") are read together by their product: the constant cancels in its
+    ratio to the best.
+    """
+    ax, ay = direction_vector(relation)
+    v = xy - xy[landmark]
+    d = np.hypot(v[:, 0], v[:, 1])
+    safe = np.where(d > 0, d, 1.0)
+    theta = np.degrees(np.arccos(np.clip((v[:, 0] * ax + v[:, 1] * ay) / safe, -1.0, 1.0)))
+    accept = np.clip(1.0 - theta / 90.0, 0.0, None)
+    score = accept / safe**power
+    score[landmark] = 0.0
+    return score
+
+
+def axis_angle(xy: np.ndarray, landmark: int, target: int, relation: str) -> float:
+    """Degrees between the direction landmark -> target and the relation's axis."""
+    ax, ay = direction_vector(relation)
+    vx, vy = xy[target] - xy[landmark]
+    d = math.hypot(vx, vy)
+    if d == 0:
+        return 180.0
+    return math.degrees(math.acos(max(-1.0, min(1.0, (vx * ax + vy * ay) / d))))

@@ -54,7 +54,9 @@ from curiobot.core.knowledge import KnowledgeBase
 from curiobot.core.queries import (
     KINDS,
     MAX_LEVEL,
+    NEAR_ORDERS,
     ORDER_DIRECTIONS,
+    SIZE_ORDERS,
     Context,
     Description,
     LocalItem,
@@ -69,19 +71,37 @@ from curiobot.core.readings.geometry import (
     DIAGONALS,
     DIRECTIONS,
     Thresholds,
+    axis_angle,
     between_masks,
     direction_table,
+    graded_scores,
+    grown_bands,
     grown_cells,
+    near_leader,
+    near_measures,
     order_ranks,
     proximity_targets,
     region_readings,
+    size_extreme,
+    strict_bands,
 )
+from curiobot.scenes.descriptor import LEGACY_FEATURES
+from curiobot.scenes.model import PerceivedScene
+from curiobot.scenes.sizes import SIZE_NAMES, perceived_sizes
+
+#: Where a shape descriptor holds its disc fill (area / minimum enclosing circle).
+_DISC_FILL = LEGACY_FEATURES.index("disc_fill")
 
 #: gamma(1): every human-reading candidate has x = 1.
 _GAMMA_ONE = 0.5
 #: Local items in a question's text: directions first, then proximity, then betweenness.
 _LOCAL_ORDER = {name: k for k, name in enumerate((*DIRECTIONS, CLOSEST, BETWEEN))}
-_KIND_CODE = {(k.n_self, k.glob, k.n_local, k.order): code for code, k in enumerate(KINDS)}
+_KIND_CODE = {(k.n_self, k.glob, k.n_local, k.order, k.band): code for code, k in enumerate(KINDS)}
+#: The size words said of what the robot perceives (never "medium": where three
+#: sizes are seen, a reader may take a medium object for either of the others).
+_SAID_SIZES = ("small", "large")
+#: Scope codes of an order item: none, a cell (0-8), a band of the grid (BAND0 + 0-5).
+_NO_SCOPE, _BAND0 = -1, 9
 
 Part = tuple[int, str]  # (slot, label): slot i < n is feature i, slot n the object label
 
@@ -96,6 +116,28 @@ def _bits(mask: np.ndarray) -> int:
     return int.from_bytes(packed.tobytes(), "little")
 
 
+def _unbits(bits: int, m: int) -> np.ndarray:
+    """A Python int bitset as a bool vector of m objects (the inverse of `_bits`)."""
+    raw = np.frombuffer(bits.to_bytes((m + 7) // 8, "little"), dtype=np.uint8)
+    return np.unpackbits(raw, bitorder="little")[:m].astype(bool)
+
+
+def _extent_areas(scene: PerceivedScene, areas: np.ndarray) -> np.ndarray:
+    """Each object's enclosing-circle area, from its area and the disc fill its shape
+    descriptor holds (area / minimum enclosing circle); NaN where none was measured."""
+    out = np.full(len(areas), np.nan)
+    for j, o in enumerate(scene.objects):
+        desc = o.shape_descriptor
+        if len(desc) > _DISC_FILL and desc[_DISC_FILL] > 0:
+            out[j] = areas[j] / desc[_DISC_FILL]
+    return out
+
+
+def _members(bits: int, m: int) -> np.ndarray:
+    """The indices of a bitset's objects."""
+    return np.flatnonzero(_unbits(bits, m)).astype(np.int64)
+
+
 @dataclass(frozen=True, slots=True)
 class _Item:
     """One context item for one target: its atoms (for minimality), its lenient
@@ -106,6 +148,11 @@ class _Item:
     landmarks: frozenset[int] = frozenset()
     local: LocalItem | None = None
     parts: tuple[Part, ...] = ()  # a head's labels
+    #: A direction's (relation, landmark), for the graded reader's product over items.
+    graded: tuple[str, int] | None = None
+    #: False for a relation the target fits strictly without being the nearest object
+    #: in that direction: it is said only beside other items, as a filter.
+    alone: bool = True
 
 
 @dataclass(frozen=True, slots=True)
@@ -159,6 +206,34 @@ class HumanIndex(ReadingIndex):
         self._band_bits["bottom"] = self._band_bits["top"]
         self._band_bits["right"] = self._band_bits["left"]
         self._all = (1 << self.m) - 1
+        # Rows and columns of the grid ("the leftmost object in the top row"): the band
+        # each object lies in strictly, and each band grown as a cell is for counting.
+        self._strict_row, self._strict_col = strict_bands(
+            self._xy, self._width, self._height, thresholds.region_margin
+        )
+        grown = grown_bands(self._xy, self._width, self._height, thresholds.region_scope_margin)
+        self._grown_band_bits = [_bits(row) for row in grown]
+        # Orders by size (area, and the enclosing circle's area: extent) and by
+        # nearness to a corner, the center or an edge.
+        self._sizes_by = np.stack([areas, _extent_areas(kb.scene, areas)])
+        self._near = {
+            order: near_measures(self._xy, self._radii, order, self._width, self._height)
+            for order in NEAR_ORDERS
+        }
+        # Sizes the robot perceives, said of objects ("the small red object") where the
+        # scene has two or three sizes and size is not a feature it learns.
+        self._size_slot = self.n + 1
+        self._sizes: tuple[int, ...] = ()
+        self._size_fits: dict[str, int] = {}
+        if all(f.name != "size" for f in kb.features):
+            codes = perceived_sizes(kb.scene)
+            if len(set(codes)) >= 2:
+                self._sizes = codes
+                medium = SIZE_NAMES.index("medium")
+                for name in _SAID_SIZES:
+                    code = SIZE_NAMES.index(name)
+                    self._size_fits[name] = _bits(np.isin(codes, (code, medium)))
+        self._graded_cache: dict[tuple[str, int, float], np.ndarray] = {}
         # Geometry does not depend on knowledge: computed once, kept across rebuilds.
         # Landmark -> the targets its items can point at, and the reverse.
         self._points_at: dict[int, set[int]] = {}
@@ -170,6 +245,11 @@ class HumanIndex(ReadingIndex):
         for j, t in enumerate(self._closest.tolist()):
             if t >= 0:
                 self._link(j, t)
+        # Relations a target fits strictly without being the nearest object that way,
+        # said only beside other items ("below the red cross and to the left of the
+        # blue star"): from the landmarks the paper reading relates it to.
+        self._filters: dict[int, list[tuple[str, int]]] = {}
+        self._filter_geometry()
         self._between: dict[int, list[tuple[int, int, int]]] = {}
         self._between_lenient: dict[tuple[int, int], int] = {}
         self._full_build()
@@ -184,15 +264,29 @@ class HumanIndex(ReadingIndex):
             parts.append((self.n, given))
         return tuple(parts)
 
+    def _size_part(self, j: int) -> tuple[Part, ...]:
+        """Object j's perceived size as a part of a description, if one is said of it."""
+        if not self._sizes:
+            return ()
+        name = SIZE_NAMES[self._sizes[j]]
+        return ((self._size_slot, name),) if name in self._size_fits else ()
+
     def _fit(self, parts: Iterable[Part]) -> int:
-        """Objects that fit a description (every part's label), as a bitset."""
+        """Objects that fit a description (every part's label), as a bitset.
+
+        A perceived size fits leniently: where three sizes are seen, "small" may
+        be taken to mean a medium object too.
+        """
         key = tuple(parts)
         hit = self._fits.get(key)
         if hit is None:
             kb = self.kb
             mask = np.ones(self.m, dtype=bool)
             for slot, label in key:
-                if slot < self.n:
+                if slot == self._size_slot:
+                    fits = self._size_fits[label]
+                    mask &= np.array([fits >> j & 1 for j in range(self.m)], dtype=bool)
+                elif slot < self.n:
                     labels = np.array(
                         [lab == label for lab in kb.instance_labels(slot)], dtype=bool
                     )
@@ -207,9 +301,14 @@ class HumanIndex(ReadingIndex):
         return hit
 
     def _describe_landmark(self, j: int) -> None:
-        """Name object j as a landmark by all its known labels, if they fit it alone."""
+        """Name object j as a landmark by all its known labels, if they fit it alone;
+        else by them and its perceived size ("the large red circle"), if those do."""
         parts = self._parts[j]
         definite = bool(parts) and self._fit(parts) == 1 << j
+        if not definite and self._sizes:
+            sized = (*parts, *self._size_part(j))
+            if len(sized) > len(parts) and self._phrasable(sized) and self._fit(sized) == 1 << j:
+                parts, definite = sized, True
         self._landmark[j] = self._description(parts) if definite else None
 
     def _direction_geometry(self) -> None:
@@ -239,6 +338,30 @@ class HumanIndex(ReadingIndex):
     def _link(self, landmark: int, target: int) -> None:
         self._points_at.setdefault(landmark, set()).add(target)
         self._pointed_by.setdefault(target, set()).add(landmark)
+
+    def _filter_geometry(self) -> None:
+        """For every object, the (relation, landmark) pairs it strictly fits as a filter:
+        it lies within the strict cone of the relation from the landmark and fits the
+        paper reading, but is not the nearest object that way (else the relation
+        alone names it)."""
+        paper: dict[tuple[int, int], set[str]] = {}
+        for a, rel, b in self.kb.relations:
+            paper.setdefault((a, b), set()).add(rel)
+        for (t, j), rels in sorted(paper.items()):
+            for rel in DIRECTIONS:
+                needed = DIAGONALS.get(rel, (rel,))
+                if not all(r in rels for r in needed) or self._direction_targets[rel][j] == t:
+                    continue
+                if axis_angle(self._xy, j, t, rel) <= self.th.strict_cone:
+                    self._filters.setdefault(t, []).append((rel, j))
+                    self._link(j, t)
+
+    def _graded(self, rel: str, landmark: int, power: float) -> np.ndarray:
+        key = (rel, landmark, power)
+        scores = self._graded_cache.get(key)
+        if scores is None:
+            scores = self._graded_cache[key] = graded_scores(self._xy, landmark, rel, power)
+        return scores
 
     def _between_pairs(self, t: int) -> list[tuple[int, int, int]]:
         """Landmark pairs (a, b) among t's nearest objects that t lies clearly between."""
@@ -271,7 +394,7 @@ class HumanIndex(ReadingIndex):
         return pairs
 
     def _description(self, parts: Iterable[Part]) -> Description:
-        names = [f.name for f in self.kb.features] + [OBJECT]
+        names = [f.name for f in self.kb.features] + [OBJECT, "size"]
         return tuple((names[slot], label) for slot, label in parts)
 
     # --- building and updating ---------------------------------------------------
@@ -357,6 +480,7 @@ class HumanIndex(ReadingIndex):
                             self._direction_bits(rel, j),
                             frozenset({j}),
                             LocalItem(rel, name),
+                            graded=(rel, j),
                         )
                     )
             if self._closest[j] == t:
@@ -369,6 +493,20 @@ class HumanIndex(ReadingIndex):
                         LocalItem(CLOSEST, name),
                     )
                 )
+        for rel, j in self._filters.get(t, ()):
+            name = self._landmark[j]
+            if name is None:
+                continue
+            local.append(
+                _Item(
+                    frozenset({("local", rel, j)}),
+                    self._direction_bits(rel, j),
+                    frozenset({j}),
+                    LocalItem(rel, name),
+                    graded=(rel, j),
+                    alone=False,
+                )
+            )
         for a, b, lenient in self._between_pairs(t):
             na, nb = self._landmark[a], self._landmark[b]
             if na is None or nb is None or t in (a, b):
@@ -384,10 +522,11 @@ class HumanIndex(ReadingIndex):
         return heads, region, local
 
     def _generate(self, t: int, parts: tuple[Part, ...] | None = None) -> list[_Row]:
-        """t's minimal clear contexts (its known labels as self items, or `parts`)."""
+        """t's minimal clear contexts (its known labels as self items, or `parts`), with
+        its perceived size as one more self item where sizes are said."""
         parts = self._parts[t] if parts is None else parts
+        parts = (*parts, *self._size_part(t))
         heads, region, local = self._items(t, parts)
-        tbit = 1 << t
         everything = _Item(frozenset(), (self._all,) * 4)
         combos: list[tuple[frozenset, int, _Item, _Item | None, tuple[_Item, ...]]] = []
         for head in [everything, *heads]:
@@ -397,7 +536,9 @@ class HumanIndex(ReadingIndex):
                     for locs in combinations(local, k):
                         if k == 2 and locs[0].landmarks & locs[1].landmarks:
                             continue  # one landmark named twice
-                        code = _KIND_CODE.get((n_self, reg is not None, k, False))
+                        if k == 1 and n_self == 0 and reg is None and not locs[0].alone:
+                            continue  # a filter needs something to filter
+                        code = _KIND_CODE.get((n_self, reg is not None, k, False, False))
                         if code is None or not self._on[code] or (n_self + k == 0 and reg is None):
                             continue
                         atoms = head.atoms.union(*(li.atoms for li in locs))
@@ -410,55 +551,100 @@ class HumanIndex(ReadingIndex):
         for atoms, code, head, reg, locs in combos:
             if any(k <= atoms for k in kept):
                 continue
-            union = 0
-            fits_all = True
-            # One item alone is read as a search ("the nearest to the left of X"); with
-            # more, a relation is a filter, read by the wide-cone reader at any distance.
-            alone = len(head.atoms) + (reg is not None) + len(locs) == 1
-            for r in (0, 1, 2) if alone else (0, 3, 2):
-                s = head.masks[r]
-                if reg is not None:
-                    s &= reg.masks[r]
-                for li in locs:
-                    s &= li.masks[r]
-                if not s & tbit:
-                    fits_all = False
-                    break
-                union |= s
-            if not fits_all or union != tbit:
+            if not self._clear(t, head, reg, locs):
                 continue
             kept.append(atoms)
             rows.append(self._row(t, head, reg, locs, code))
-        rows.extend(self._order_rows(t, parts, heads, region, kept))
+        rows.extend(self._order_rows(t, parts, region, kept))
         return rows
+
+    def _clear(self, t: int, head: _Item, reg: _Item | None, locs: tuple[_Item, ...]) -> bool:
+        """Whether t fits every reader's reading of these items, and no other object does.
+
+        One item alone is read as a search ("the nearest to the left of X"); with
+        more, a relation is a filter, read by the wide-cone reader at any distance.
+        With a filter relation the graded reader weighs every relation together, by
+        the product of their scores.
+        """
+        tbit = 1 << t
+        alone = len(head.atoms) + (reg is not None) + len(locs) == 1
+        together = any(not li.alone for li in locs)
+        union = 0
+        for r in (0, 1, 2) if alone else (0, 3) if together else (0, 3, 2):
+            s = head.masks[r]
+            if reg is not None:
+                s &= reg.masks[r]
+            for li in locs:
+                s &= li.masks[r]
+            if not s & tbit:
+                return False
+            union |= s
+            if union != tbit:
+                return False
+        if together:
+            graded = self._graded_together(head, reg, locs)
+            if graded != tbit:
+                return False
+        return True
+
+    def _graded_together(self, head: _Item, reg: _Item | None, locs: tuple[_Item, ...]) -> int:
+        """The graded readers' objects for several items read together: those scoring at
+        least `graded_fraction` of the best, a score being the product of the
+        relations' graded scores over the objects every other item fits, for each
+        distance power (the union over the readers)."""
+        fits = head.masks[2] if reg is None else head.masks[2] & reg.masks[2]
+        for li in locs:
+            if li.graded is None:
+                fits &= li.masks[2]
+        mask = _unbits(fits, self.m)
+        out = 0
+        for power in self.th.graded_distance_powers:
+            score = mask.astype(float)
+            for li in locs:
+                if li.graded is not None:
+                    score = score * self._graded(*li.graded, power)
+            best = float(score.max()) if len(score) else 0.0
+            if best <= 0.0:
+                return 0
+            out |= _bits(score >= self.th.graded_fraction * best - 1e-12 * best)
+        return out
 
     def _order_rows(
         self,
         t: int,
         parts: tuple[Part, ...],
-        heads: list[_Item],
         region: _Item | None,
         kept: list[frozenset],
     ) -> list[_Row]:
-        """Extremes and ordinals that single t out among the objects fitting its head."""
+        """Orders that single t out among the objects fitting its head: extremes and
+        ordinals along an axis, size, nearness to a corner, the center or an edge;
+        within t's cell, row or column of the grid as well as in the whole scene."""
         rows = []
         subsets = [()] + [(p,) for p in parts]
         subsets += [c for c in combinations(parts, 2) if self._phrasable(c)]
-        cell = int(self._cell[t]) if region is not None else -1
+        scopes = [_NO_SCOPE]
+        if region is not None:
+            scopes.append(int(self._cell[t]))
+        if self.use_global:
+            scopes += [
+                _BAND0 + int(b) for b in (self._strict_row[t], self._strict_col[t]) if b >= 0
+            ]
         for sub in subsets:
             n_self = len(sub)
             head_atoms = frozenset(("self", slot) for slot, _ in sub)
-            for scoped in (False, True) if cell >= 0 else (False,):
-                code = _KIND_CODE.get((n_self, scoped, 0, True))
+            for scope in scopes:
+                band = scope >= _BAND0
+                code = _KIND_CODE.get((n_self, scope != _NO_SCOPE, 0, True, band))
                 if code is None or not self._on[code]:
                     continue
-                ranks = self._ranks(sub, cell if scoped else -1)
-                for direction in ORDER_DIRECTIONS:
-                    rank = ranks[direction].get(t)
+                for direction, ranked in self._ranks(sub, scope).items():
+                    rank = ranked.get(t)
                     if rank is None:
                         continue
                     atoms = head_atoms | {("order", direction, rank)}
-                    if scoped:
+                    if band:
+                        atoms = atoms | {("band", scope)}
+                    elif scope != _NO_SCOPE:
                         atoms = atoms | {("region",)}
                     if any(k <= atoms for k in kept):
                         continue
@@ -466,31 +652,50 @@ class HumanIndex(ReadingIndex):
                     context = Context(
                         self._description(sub),
                         (),
-                        cell if scoped else None,
+                        scope if _NO_SCOPE < scope < _BAND0 else None,
                         OrderItem(direction, rank),
+                        scope - _BAND0 if band else None,
                     )
                     rows.append(_Row(context, code, 1 << t))
         return rows
 
-    def _ranks(self, sub: tuple[Part, ...], cell: int) -> dict[str, dict[int, int]]:
-        """Clear ranks from each direction among the objects fitting `sub` (in the widest
-        area a reader takes for `cell` when given: the center's band along the
-        direction's axis for the center; counting before the target only objects
-        strictly in the cell)."""
-        key = (sub, cell)
+    def _ranks(self, sub: tuple[Part, ...], scope: int) -> dict[str, dict[int, int]]:
+        """Clear ranks of each order among the objects fitting `sub`, within `scope`:
+        none, a cell (in the widest area a reader takes for it: the center's band along
+        the direction's axis for the center) or a band (grown as a cell is); counting
+        before the target only objects strictly in the cell or band. Size and nearness
+        name the extreme only, and nearness only in the whole scene."""
+        key = (sub, scope)
         ranks = self._order_cache.get(key)
         if ranks is None:
             fitting = self._fit(sub) if sub else self._all
-            counted = self._cell == cell if cell >= 0 else None
+            if scope >= _BAND0:
+                bands = self._strict_row if scope < _BAND0 + 3 else self._strict_col
+                counted = bands == scope - _BAND0
+                area = fitting & self._grown_band_bits[scope - _BAND0]
+            elif scope >= 0:
+                counted = self._cell == scope
+                area = fitting & self._scope_bits[scope]
+            else:
+                counted, area = None, fitting
             ranks = {}
             for d in ORDER_DIRECTIONS:
-                scope = fitting
-                if cell >= 0:
-                    scope &= self._band_bits[d] if cell == CENTER_CELL else self._scope_bits[cell]
-                members = np.array([j for j in range(self.m) if scope >> j & 1], dtype=np.int64)
+                within = area
+                if scope == CENTER_CELL:
+                    within = fitting & self._band_bits[d]
+                members = _members(within, self.m)
                 ranks[d] = order_ranks(
                     self._xy, members, d, self._width, self._height, self.th, counted=counted
                 )
+            members = _members(area, self.m)
+            for d in SIZE_ORDERS:
+                big = size_extreme(self._sizes_by, members, d, self.th)
+                ranks[d] = {big: 1} if big >= 0 else {}
+            if scope == _NO_SCOPE:
+                for d in NEAR_ORDERS:
+                    measures, side = self._near[d]
+                    near = near_leader(measures, side, members, self.th)
+                    ranks[d] = {near: 1} if near >= 0 else {}
             self._order_cache[key] = ranks
         return ranks
 

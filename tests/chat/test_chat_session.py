@@ -167,7 +167,7 @@ def test_features_add_size_to_what_the_chat_learns(tmp_path: Path) -> None:
         ["small", "it's big"], tmp_path, scene=str(sizes), features=("color", "shape", "size"),
         knows=knows,
     )  # fmt: skip
-    assert "What is the size of the object in the top left corner of the scene?" in lines
+    assert "What is the size of the object in the top right corner of the scene?" in lines
     assert "Learned: large red circle. I also know the size of 2 other objects now." in lines
     assert summary.complete  # type: ignore[attr-defined]
     assert [r.parse.label("size") for r in records if r.parse] == ["small", "large"]

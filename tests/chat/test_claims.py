@@ -330,8 +330,9 @@ def test_the_wrapper_hands_on_what_it_does_not_change() -> None:
 
 
 def test_a_correction_that_changes_the_question_asks_about_the_object_in_other_words() -> None:
-    """The green oval corrected to blue makes "the blue object" fit three objects: the
-    robot asks about its object again in words that still fit, and points at nothing."""
+    """The red octagon corrected to blue makes "the blue object" fit more objects than
+    the blue circle: the robot asks about its object again in words that still fit,
+    and points at nothing."""
     options = ChatOptions(scene="scene12", semantics="human")
     kb = knowledge_base(_scene12("human").perceived, options, None)  # type: ignore[attr-defined]
     conversation = Conversation(
@@ -340,14 +341,14 @@ def test_a_correction_that_changes_the_question_asks_about_the_object_in_other_w
         Policy(point=True),
     )
     conversation.start()
-    for reply in ("a red octagon", "a grey square", "a brown moon", "a green oval"):
-        conversation.receive(Reply(reply))
+    conversation.receive(Reply("a red octagon"))
     pending = conversation.pending
-    assert pending is not None and pending.query.text == "What is the shape of the blue object?"
+    question = "What is the label of the object closest to the blue object?"
+    assert pending is not None and pending.query.text == question
     conversation.receive(Reply("no, the last one was blue"))
     lines = conversation.receive(Reply("yes"))
     assert [line.kind for line in lines] == ["learned", "question"]
-    assert lines[0].text.startswith("Changed: the green oval is a blue oval now")
+    assert lines[0].text.startswith("Changed: the red octagon is a blue octagon now")
     again = conversation.pending
     assert again is not None and again.query.target == pending.query.target
     assert again.query.text != pending.query.text and "marked" not in again.query.text

@@ -203,6 +203,8 @@ def test_candidates_are_minimal_descriptions() -> None:
             items.add(("region", c.region))
         if c.order is not None:
             items.add(("order", c.order))
+        if c.band is not None:
+            items.add(("band", c.band))
         by_target.setdefault(int(index.targets[r]), []).append(frozenset(items))
     for contexts in by_target.values():
         for a in contexts:
@@ -270,9 +272,9 @@ def test_the_human_reading_completes_the_grid_scene_with_clear_questions() -> No
 
 
 def test_indescribable_objects_are_named() -> None:
-    # Nine alike objects on a tight 3 x 3 grid across the cell lines: no region, order,
-    # landmark or pair tells one from another.
-    truth = build([(x, y, "red", "circle") for y in (85, 150, 215) for x in (85, 150, 215)])
+    # Four alike objects in a tight square about the center of the scene: no region,
+    # order, corner, edge, size, landmark or pair tells one from another.
+    truth = build([(x, y, "red", "circle") for y in (142, 158) for x in (142, 158)])
     kb = _kb(truth)
     index = candidate_index("human", kb)
     assert set(index.indescribable()) == set(kb.ids)
