@@ -69,6 +69,9 @@ class BatchConfig:
     panel: bool | None = None
     #: The features the robot learns (core.features.FEATURES); size too with "size".
     features: tuple[str, ...] = PAPER_FEATURES
+    #: When no clear question is left (or after a second "which one?" about one
+    #: object), the robot marks the object and the simulated human answers about it.
+    point: bool = False
 
     @property
     def uses_panel(self) -> bool:
@@ -84,6 +87,9 @@ class BatchConfig:
             del doc["features"]
         else:
             doc["features"] = list(self.features)
+        # Likewise a batch that never points writes no "point".
+        if not self.point:
+            del doc["point"]
         return doc
 
 

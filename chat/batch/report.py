@@ -22,9 +22,9 @@ from curiobot.chat.batch.runner import BatchRun
 from curiobot.chat.batch.stats import confidence_intervals, paired_tests, summarize
 from curiobot.chat.batch.table import (
     CI_TITLE,
-    LEGEND,
     PAIRED_LEGEND,
     intervals_table,
+    legend,
     markdown_intervals,
     markdown_paired,
     markdown_results,
@@ -98,7 +98,8 @@ def summary_markdown(
         from curiobot.chat.batch.provenance import markdown
 
         head = markdown(provenance) + "\n"
-    text = markdown_results(summarize(runs, strategies)) + "\n" + LEGEND + "\n"
+    rows = summarize(runs, strategies)
+    text = markdown_results(rows) + "\n" + legend(rows) + "\n"
     text += "\n" + CI_TITLE + ":\n\n" + markdown_intervals(confidence_intervals(runs, strategies))
     if len({r.strategy for r in runs}) > 1:
         text += "\n" + markdown_paired(paired_tests(runs, strategies)) + "\n" + PAIRED_LEGEND + "\n"
@@ -121,8 +122,9 @@ def report_console() -> Console:
 
 def print_report(console: Console, runs: Sequence[RunResult], strategies: Sequence[str]) -> None:
     """The results table, the intervals, then the paired tests when two or more strategies ran."""
-    console.print(results_table(summarize(runs, strategies)))
-    console.print(LEGEND, style="dim", highlight=False)
+    rows = summarize(runs, strategies)
+    console.print(results_table(rows))
+    console.print(legend(rows), style="dim", highlight=False)
     console.print(intervals_table(confidence_intervals(runs, strategies)))
     present = {r.strategy for r in runs}
     if len(present) > 1:

@@ -100,6 +100,9 @@ class RunResult:
     #: name, and the lower bound over the objects some clear question can name.
     indescribable: tuple[int, ...] | None = None
     describable_bound: int | None = None
+    #: With --point only (None otherwise, and left out of results.json): questions
+    #: asked about an object the robot marked in the picture, words having failed.
+    pointed: int | None = None
 
     @property
     def ratio(self) -> float | None:
@@ -135,6 +138,8 @@ class RunResult:
         if self.indescribable is not None:
             doc["indescribable"] = list(self.indescribable)
             doc["describable_bound"] = self.describable_bound
+        if self.pointed is not None:
+            doc["pointed"] = self.pointed
         doc["curve"] = [round(v, CURVE_DECIMALS) for v in self.curve]
         return doc
 
@@ -172,6 +177,7 @@ class RunResult:
             if indescribable is None
             else tuple(as_int(v, path, minimum=0) for path, v in f.items("indescribable")),
             describable_bound=f.integer("describable_bound", None, optional=True, **count),
+            pointed=f.integer("pointed", None, optional=True, **count),
         )
 
 

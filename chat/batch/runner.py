@@ -261,13 +261,16 @@ def play(
             panel=DEFAULT_PANEL if config.uses_panel else None,
             features=config.features,
         )
-        speaker = SimulatedHuman(oracle, structured=config.structured)
+        marked = prepared.to_truth if config.point else None
+        speaker = SimulatedHuman(oracle, structured=config.structured, marked=marked)
     else:
         speaker = human(prepared.truth)
     conversation = Conversation(
         Robot(engine, None if config.structured else parser),
         # The noise policy, not a confirmation, checks answers in batch mode.
-        policy=Policy(reask=config.reask, max_unusable=MAX_UNUSABLE, confirm=False),
+        policy=Policy(
+            reask=config.reask, max_unusable=MAX_UNUSABLE, confirm=False, point=config.point
+        ),
     )
     summary = conversation.run(speaker)
     records = tuple(conversation.records)
@@ -296,6 +299,7 @@ def play(
         if describable is None
         else tuple(sorted(prepared.to_truth[i] for i in engine.indescribable())),
         describable_bound=None if describable is None else bound_describable,
+        pointed=summary.pointed if config.point else None,
     )
     return Played(result, kb, speaker, records, summary)
 

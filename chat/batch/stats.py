@@ -75,6 +75,11 @@ class GroupStats:
     at_bound_pct: float
     auc_mean: float
     wrong_labels_total: int
+    #: Human reading only: the mean describable bound (the edge cover over the
+    #: objects some clear question can name); None when the runs do not record it.
+    describable_mean: float | None = None
+    #: With --point only: the mean questions asked about a marked object per run.
+    pointed_mean: float | None = None
 
     @property
     def key(self) -> tuple[str, int]:
@@ -103,7 +108,16 @@ def group_stats(runs: Sequence[RunResult]) -> GroupStats:
         at_bound_pct=100.0 * sum(at_bound) / len(runs),
         auc_mean=float(np.mean([auc(r) for r in runs])),
         wrong_labels_total=sum(r.wrong_labels for r in runs),
+        describable_mean=_mean_of([r.describable_bound for r in runs]),
+        pointed_mean=_mean_of([r.pointed for r in runs]),
     )
+
+
+def _mean_of(values: Sequence[int | None]) -> float | None:
+    """The mean of a figure that every run records, else None."""
+    if not values or any(v is None for v in values):
+        return None
+    return float(np.mean([float(v) for v in values if v is not None]))
 
 
 def by_group(

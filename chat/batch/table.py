@@ -43,48 +43,78 @@ LEGEND = (
     "@LB: % of runs that ended exactly at the bound; "
     "AUC: mean knowledge % over the first 2 x LB questions; wrong: wrong final labels (total)"
 )
+#: Added to the legend for the columns of the human reading and of --point.
+DLB_LEGEND = (
+    "DLB: mean describable bound (the lower bound over the objects some clear question can name)"
+)
+POINTED_LEGEND = "pointed: questions per run about an object the robot marked in the picture"
+
+
+def legend(rows: Sequence[GroupStats]) -> str:
+    """The legend of a results table: LEGEND, and the columns only some batches have."""
+    text = LEGEND
+    if _has_dlb(rows):
+        text += "; " + DLB_LEGEND
+    if _has_pointed(rows):
+        text += "; " + POINTED_LEGEND
+    return text
+
+
+def _has_dlb(rows: Sequence[GroupStats]) -> bool:
+    # With the pointed column only, so that a batch that does not point prints the
+    # table it always did (its results.json holds the bound all the same).
+    return _has_pointed(rows) and any(r.describable_mean is not None for r in rows)
+
+
+def _has_pointed(rows: Sequence[GroupStats]) -> bool:
+    return any(r.pointed_mean is not None for r in rows)
+
+
+def _columns(rows: Sequence[GroupStats]) -> list[str]:
+    """The results table's columns: the paper's, with "pointed" after "amb" and "DLB"
+    after "LB" where the runs record them."""
+    names = ["strategy", "N", "runs", "mean", "std", "med", "amb"]
+    names += ["pointed"] if _has_pointed(rows) else []
+    names += ["done", "LB"]
+    names += ["DLB"] if _has_dlb(rows) else []
+    return [*names, "xLB", "@LB", "AUC", "wrong"]
+
+
+def _cells(r: GroupStats, name: Callable[[str], str], columns: Sequence[str]) -> list[str]:
+    cells = {
+        "strategy": name(r.strategy),
+        "N": str(r.objects),
+        "runs": str(r.runs),
+        "mean": _fmt(r.mean),
+        "std": _fmt(r.std),
+        "med": _fmt(r.median),
+        "amb": f"{r.ambiguous_mean:.1f}",
+        "pointed": _fmt(r.pointed_mean, 2),
+        "done": f"{r.complete_pct:.0f}%",
+        "LB": _fmt(r.bound_mean),
+        "DLB": _fmt(r.describable_mean),
+        "xLB": _fmt(r.ratio_mean, 3),
+        "@LB": f"{r.at_bound_pct:.0f}%",
+        "AUC": _fmt(r.auc_mean),
+        "wrong": str(r.wrong_labels_total),
+    }
+    return [cells[c] for c in columns]
 
 
 def results_table(
     rows: Sequence[GroupStats], *, title: str = "Questions to full knowledge"
 ) -> Table:
     table = Table(title=title, title_justify="left")
-    for name, justify in (
-        ("strategy", "left"),
-        ("N", "right"),
-        ("runs", "right"),
-        ("mean", "right"),
-        ("std", "right"),
-        ("med", "right"),
-        ("amb", "right"),
-        ("done", "right"),
-        ("LB", "right"),
-        ("xLB", "right"),
-        ("@LB", "right"),
-        ("AUC", "right"),
-        ("wrong", "right"),
-    ):
+    columns = _columns(rows)
+    for name in columns:
+        justify = "left" if name == "strategy" else "right"
         table.add_column(name, justify=justify, no_wrap=True)  # type: ignore[arg-type]
     last_size: int | None = None
     for row in rows:
         if last_size is not None and row.objects != last_size:
             table.add_section()
         last_size = row.objects
-        table.add_row(
-            cell_name(row.strategy),
-            str(row.objects),
-            str(row.runs),
-            _fmt(row.mean),
-            _fmt(row.std),
-            _fmt(row.median),
-            f"{row.ambiguous_mean:.1f}",
-            f"{row.complete_pct:.0f}%",
-            _fmt(row.bound_mean),
-            _fmt(row.ratio_mean, 3),
-            f"{row.at_bound_pct:.0f}%",
-            _fmt(row.auc_mean),
-            str(row.wrong_labels_total),
-        )
+        table.add_row(*_cells(row, cell_name, columns))
     return table
 
 
@@ -198,23 +228,12 @@ def intervals_table(rows: Sequence[GroupIntervals]) -> Table:
 
 # --------------------------------------------------------------------------- markdown
 
-_MD_HEAD = (
-    "| strategy | N | runs | mean | std | med | amb | done | LB | xLB | @LB | AUC | wrong |",
-    "|---|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|--:|",
-)
-
 
 def markdown_results(rows: Sequence[GroupStats]) -> str:
     """The results table as GitHub markdown (summary.md, docs/results.md)."""
-    lines = list(_MD_HEAD)
-    for r in rows:
-        lines.append(
-            f"| {markdown_name(r.strategy)} | {r.objects} | {r.runs} | {_fmt(r.mean)} "
-            f"| {_fmt(r.std)} | {_fmt(r.median)} | {r.ambiguous_mean:.1f} | {r.complete_pct:.0f}% "
-            f"| {_fmt(r.bound_mean)} | {_fmt(r.ratio_mean, 3)} | {r.at_bound_pct:.0f}% "
-            f"| {_fmt(r.auc_mean)} | {r.wrong_labels_total} |"
-        )
-    return "\n".join(lines) + "\n"
+    columns = _columns(rows)
+    align = ["---", *(["--:"] * (len(columns) - 1))]
+    return _markdown(columns, align, [_cells(r, markdown_name, columns) for r in rows])
 
 
 def _markdown(head: Sequence[str], align: Sequence[str], rows: Sequence[Sequence[str]]) -> str:

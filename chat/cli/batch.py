@@ -169,6 +169,11 @@ def add_parser(subparsers: argparse._SubParsersAction) -> None:  # type: ignore[
         help="the simulated human reads as a panel of three person models "
         "(default: with --semantics human)",
     )
+    p.add_argument(
+        "--point", action="store_true",
+        help="when no clear question is left, mark the object in the picture and ask about "
+        "it (the simulated human answers about the marked object)",
+    )  # fmt: skip
     p.add_argument("--max-level", type=int, choices=(1, 2, 3), default=3,
                    help="the most context a question may embed (default 3)")  # fmt: skip
     p.add_argument(
