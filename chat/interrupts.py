@@ -58,9 +58,51 @@ def _raise_terminated(signum: int, frame: FrameType | None) -> None:
 
 
 def handle_sigterm() -> None:
-    """From now on, SIGTERM raises `Terminated` in the main thread."""
+    """From now on, SIGTERM raises `Terminated` in the main thread.
+
+    It also installs `_redeliver_swallowed` as sys.unraisablehook, so that
+    neither signal is lost where Python cannot raise it (see there).
+    """
     with contextlib.suppress(ValueError):  # called off the main thread (an embedding program)
         signal.signal(signal.SIGTERM, _raise_terminated)
+    if sys.unraisablehook is not _redeliver_swallowed:
+        global _previous_hook
+        _previous_hook = sys.unraisablehook
+        sys.unraisablehook = _redeliver_swallowed
+
+
+#: How long a swallowed signal waits before it is sent again (the callback has returned).
+REDELIVERY_DELAY = 0.01
+
+_previous_hook = sys.unraisablehook
+
+
+def _redeliver_swallowed(unraisable: sys.UnraisableHookArgs) -> None:
+    """A signal that struck inside a weakref callback or a __del__ is sent again.
+
+    Python runs a signal's handler between any two bytecodes, a garbage
+    collector's callback included; an exception raised there cannot reach
+    the program, so Python prints "Exception ignored in: ..." with a
+    traceback and drops it, and the signal is lost: the session would go on
+    after a SIGTERM. This hook takes such a KeyboardInterrupt (Ctrl-C's, or
+    SIGTERM's `Terminated`), prints nothing, and sends the same signal to
+    the process again a moment later, from a thread, once the callback has
+    returned; it is then acted on where the program can act on it.
+    Any other unraisable exception goes to the hook there was before.
+    """
+    exc = unraisable.exc_value
+    if not isinstance(exc, KeyboardInterrupt):
+        _previous_hook(unraisable)
+        return
+    sig = signal.SIGTERM if isinstance(exc, Terminated) else signal.SIGINT
+
+    def again() -> None:
+        import time
+
+        time.sleep(REDELIVERY_DELAY)
+        signal.pthread_kill(threading.main_thread().ident or 0, sig)
+
+    threading.Thread(target=again, name="curiobot-signal-again", daemon=True).start()
 
 
 def exit_status(exc: BaseException) -> int:

@@ -182,6 +182,44 @@ def test_a_second_signal_while_the_session_winds_up_waits_too(
     assert f"What I know is saved in {kb}." in run.lines
 
 
+class _SignalsInDel:
+    """An object whose finaliser sends a signal: its handler then runs inside __del__."""
+
+    def __init__(self, sig: int) -> None:
+        self.sig = sig
+
+    def __del__(self) -> None:
+        signal.raise_signal(self.sig)
+
+
+@pytest.mark.parametrize(("sig", "status"), [(signal.SIGTERM, 143), (signal.SIGINT, 130)])
+def test_a_signal_inside_a_finaliser_is_not_lost(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    sig: int,
+    status: int,
+) -> None:
+    """Python drops an exception raised in __del__ ("Exception ignored in ..."): the
+    signal is sent again once the finaliser has returned, and the session ends."""
+    import time
+
+    kb = tmp_path / "kb.json"
+
+    def strike() -> None:
+        _SignalsInDel(sig)  # dropped at once: its __del__ runs here
+        deadline = time.monotonic() + 10
+        while time.monotonic() < deadline:  # the signal again, a moment later, lands here
+            time.sleep(0.005)
+        raise AssertionError("the signal was lost")
+
+    run = _chat(tmp_path, capsys, monkeypatch, ["--kb", str(kb)], answers=6, actions={2: strike})
+    assert run.code == status, run.err
+    assert "Exception ignored" not in run.err and "Traceback" not in run.err
+    assert len(run.replies) == 2 and learned_words(run.lines) <= kb_words(kb)
+    assert f"What I know is saved in {kb}." in run.lines
+
+
 # --------------------------------------------------------------------------- the prompt
 
 
