@@ -11,7 +11,6 @@ replays green.
 from __future__ import annotations
 
 import shlex
-import tempfile
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -55,9 +54,18 @@ def replay_file(path: str | Path) -> ReplayResult:
     knowledge file, /save) stays inside a scratch folder that is removed
     afterwards.
     """
+    import shutil
+    import uuid
+
+    from curiobot.chat.safeio import remove_stale_scratch, scratch_folder
+
     transcript = parse_transcript(path)
-    with tempfile.TemporaryDirectory(prefix="curiobot-replay-") as work:
-        return _replay(transcript, Path(work))
+    remove_stale_scratch()  # the scratch folders of replays killed outright (SIGKILL)
+    work = scratch_folder(f"replay-{uuid.uuid4().hex[:12]}")  # marked as this process's
+    try:
+        return _replay(transcript, work)
+    finally:
+        shutil.rmtree(work, ignore_errors=True)
 
 
 def _replay(transcript: Transcript, work: Path) -> ReplayResult:

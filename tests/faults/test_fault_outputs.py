@@ -213,3 +213,21 @@ def test_an_unmarked_or_foreign_folder_is_never_removed(
     run = _chat(tmp_path, capsys, monkeypatch, [], answers=1)
     assert run.code == 0
     assert not dead.exists() and link.is_symlink()  # the link itself is left alone
+
+
+def test_a_replay_leaves_no_folder_and_removes_a_killed_ones(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    import tempfile
+
+    from curiobot.chat.cli import main
+
+    monkeypatch.setattr(tempfile, "tempdir", str(tmp_path))
+    killed = tmp_path / "curiobot-replay-killed"  # what a SIGKILLed replay leaves
+    killed.mkdir()
+    mark = {"curiobot": "scratch", "pid": dead_pid(), "started": None}
+    (killed / ".curiobot-owner").write_text(json.dumps(mark))
+    transcript = Path(__file__).resolve().parents[1] / "transcripts" / "dont_know.txt"
+    main(["replay", str(transcript)])
+    capsys.readouterr()
+    assert not list(tmp_path.glob("curiobot-*"))
